@@ -1,0 +1,1 @@
+# Placeholder until the plant lands (issue: the vibratory-roller plant).
