@@ -1,0 +1,50 @@
+# Host port: the SIL transports (seat_sil_bus, also linked by the plant's bus controller) and the ECU as a
+# host process (seat_ecu_sil). LCM comes from the pinned PyPI wheel in .venv (facts §6).
+
+# --- LCM from the .venv wheel ----------------------------------------------------------------------------
+file(GLOB _lcm_cfg_dirs "${CMAKE_SOURCE_DIR}/.venv/lib/python3*/site-packages/lib/lcm/cmake")
+find_package(lcm CONFIG QUIET HINTS ${_lcm_cfg_dirs})
+if(NOT lcm_FOUND)
+  message(WARNING "host port: LCM not found (run tools/bootstrap: lcm wheel in .venv); SIL targets skipped")
+  return()
+endif()
+if(NOT TARGET seat_protocol OR NOT TARGET seat_ecu_app)
+  message(STATUS "host port: seat_protocol / seat_ecu_app not defined yet; SIL targets skipped")
+  return()
+endif()
+get_target_property(_lcm_gen lcm-gen LOCATION)
+
+# --- the harness clock type (not part of the wire contract), generated at build time ---------------------
+set(_gen ${CMAKE_CURRENT_BINARY_DIR}/lcmgen)
+add_custom_command(
+  OUTPUT ${_gen}/sil_step_t.c ${_gen}/sil_step_t.h
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen}
+  COMMAND ${_lcm_gen} -c --c-cpath ${_gen} --c-hpath ${_gen} ${CMAKE_CURRENT_SOURCE_DIR}/sil_step.lcm
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sil_step.lcm
+  COMMENT "lcm-gen sil_step.lcm (generated at build time)")
+
+# --- the LCM mirror types of the DBC (generated and checked in by the APP engineer's tools/protogen) -----
+set(_proto_lcm_c ${CMAKE_SOURCE_DIR}/firmware/protocol/generated/lcm/c)
+if(TARGET seat_lcm_c)
+  set(_lcm_types seat_lcm_c)
+else()
+  file(GLOB _lcm_type_srcs ${_proto_lcm_c}/*.c)
+  add_library(seat_sil_lcm_types STATIC ${_lcm_type_srcs})
+  target_include_directories(seat_sil_lcm_types PUBLIC ${_proto_lcm_c})
+  target_link_libraries(seat_sil_lcm_types PUBLIC lcm)
+  set(_lcm_types seat_sil_lcm_types)
+endif()
+
+# --- transports: SocketCAN + LCM, fault injector --------------------------------------------------------
+add_library(seat_sil_step_lcm STATIC ${_gen}/sil_step_t.c)
+target_include_directories(seat_sil_step_lcm PUBLIC ${_gen})
+target_link_libraries(seat_sil_step_lcm PUBLIC lcm)
+add_library(seat_sil_bus STATIC sil_bus.c sil_bus_lcm.c sil_bus_lcm_map.c sil_fault.c)
+target_include_directories(seat_sil_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(seat_sil_bus PUBLIC seat_protocol ${_lcm_types} seat_sil_step_lcm lcm PRIVATE seat_fw_flags m)
+set_target_properties(seat_sil_bus seat_sil_step_lcm PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# --- the ECU as a host process ---------------------------------------------------------------------------
+add_executable(seat_ecu_sil seat_ecu_sil.c)
+target_link_libraries(seat_ecu_sil PRIVATE seat_ecu_app seat_sil_bus seat_fw_flags)
+set_target_properties(seat_ecu_sil PROPERTIES BUILD_RPATH "$<TARGET_FILE_DIR:lcm>")

@@ -1,0 +1,84 @@
+/// @file sil_bus.h
+/// Host-side bus transports for the software-in-the-loop (SIL) runs: one small API over
+/// SocketCAN (raw AF_CAN, `struct can_frame`) and LCM (UDP multicast or any LCM provider URL).
+///
+/// Both ends of the SIL use it: the ECU process (`seat_ecu_sil`, firmware/port/host/seat_ecu_sil.c)
+/// and the plant's bus controller (plant_sim/src/controller_bus.cpp). Payloads are the DBC frames of
+/// firmware/protocol/seat_ecu.dbc with their E2E protection, exactly as on the real bus; over LCM each
+/// frame travels as the LCM type that carries the same fields (firmware/protocol/*.lcm).
+///
+/// Lockstep clock (SIL harness only, not part of the ECU's wire contract): in `--lockstep` the plant
+/// sends, after the sensor frame of step k, a SYNC frame carrying k; the ECU host port runs exactly one
+/// application tick per SYNC with now = k·1000 µs and answers with an ACK carrying k after the tick's
+/// frames. The plant therefore knows, without any timeout, which commands belong to step k — even when
+/// the fault injector dropped the sensor frame (then the ECU still ticks, as a real ECU with its own
+/// timer would, and its sensor timeout / failsafe logic runs on schedule).
+/// On CAN, SYNC/ACK are the harness IDs #SIL_CAN_ID_SYNC / #SIL_CAN_ID_ACK (not used by the DBC);
+/// on LCM they are channels `SIL_SYNC` / `SIL_ACK`.
+///
+/// Threading: none; every call is blocking with an explicit timeout (poll(2)), no busy wait.
+#ifndef SIL_BUS_H
+#define SIL_BUS_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/// A classic CAN frame (11-bit ID, 0..8 data bytes). Same layout as `seat_can_frame_t`.
+typedef struct {
+    uint32_t id;      ///< 11-bit standard identifier
+    uint8_t len;      ///< data length code 0..8
+    uint8_t data[8];  ///< payload
+} sil_frame_t;
+
+/// Harness CAN identifiers (lowest priority end of the 11-bit range; the DBC does not use them).
+#define SIL_CAN_ID_SYNC 0x7F0u  ///< plant → ECU: u32 step (little endian) in bytes 0..3
+#define SIL_CAN_ID_ACK 0x7F1u   ///< ECU → plant: u32 step (little endian) in bytes 0..3
+#define SIL_CAN_ID_BYE 0x7F2u   ///< either way: the sender is shutting down cleanly
+
+/// Which end of the bus a process is (decides what it subscribes to on LCM).
+typedef enum { SIL_ROLE_ECU = 0, SIL_ROLE_PLANT = 1 } sil_role_t;
+
+/// An open transport (opaque).
+typedef struct sil_bus sil_bus_t;
+
+/// Open a transport from a spec: `socketcan:IFACE`, `lcm` (default URL) or `lcm:URL`.
+/// @param spec  transport spec string (see above).
+/// @param role  which end this process is.
+/// @param err   buffer for a one-line error message (may be NULL), @p errlen bytes.
+/// @return the transport, or NULL on error (message in @p err).
+sil_bus_t *sil_bus_open(const char *spec, sil_role_t role, char *err, unsigned errlen);
+
+/// Send one frame. @return 0 on success, -1 on error (errno set).
+int sil_bus_send(sil_bus_t *bus, const sil_frame_t *frame);
+
+/// Receive one frame, waiting at most @p timeout_us microseconds (0 = do not wait, <0 = forever).
+/// @return 1 when a frame was stored in @p frame, 0 on timeout, -1 on error or when interrupted by a
+///         signal (errno = EINTR) so the caller can check its shutdown flag.
+int sil_bus_recv(sil_bus_t *bus, sil_frame_t *frame, int64_t timeout_us);
+
+/// The file descriptor to poll for readability (for callers that multiplex with a timer).
+int sil_bus_fd(const sil_bus_t *bus);
+
+/// Close and free. NULL is accepted.
+void sil_bus_close(sil_bus_t *bus);
+
+/// Build a SYNC/ACK/BYE harness frame for @p step.
+sil_frame_t sil_frame_step(uint32_t id, uint32_t step);
+
+/// Read the step counter of a SYNC/ACK frame (bytes 0..3, little endian).
+uint32_t sil_frame_step_of(const sil_frame_t *frame);
+
+/// Monotonic clock in nanoseconds (CLOCK_MONOTONIC).
+int64_t sil_now_ns(void);
+
+/// Default LCM URL when the spec is plain `lcm` (the default provider and port).
+#define SIL_LCM_DEFAULT_URL "udpm://239.255.76.67:7667?ttl=0"
+
+#ifdef __cplusplus
+}
+#endif
+#endif

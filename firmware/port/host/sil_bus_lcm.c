@@ -1,0 +1,168 @@
+/// @file sil_bus_lcm.c
+/// LCM transport: frames <-> LCM messages through the table in sil_bus_lcm_map.c.
+#define _GNU_SOURCE
+#include "sil_bus_lcm.h"
+
+#include "sil_bus_lcm_map.h"
+#include "sil_step_t.h"
+
+#include <errno.h>
+#include <lcm/lcm.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define QCAP 1024u  ///< received-frame queue (frames); the peer never has more than a few in flight
+
+struct sil_lcm {
+    lcm_t *lcm;
+    sil_role_t role;
+    sil_frame_t q[QCAP];
+    unsigned head;  ///< next to pop
+    unsigned n;     ///< frames queued
+    unsigned dropped;
+};
+
+static void push(sil_lcm_t *l, const sil_frame_t *f) {
+    if (l->n == QCAP) {
+        l->dropped++;
+        return;
+    }
+    l->q[(l->head + l->n) % QCAP] = *f;
+    l->n++;
+}
+
+static void on_map_msg(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
+    (void)channel;
+    sil_lcm_t *l = (sil_lcm_t *)user;
+    // The subscription's user pointer is the bus; find the entry by channel name.
+    for (unsigned i = 0; i < sil_lcm_map_count; ++i) {
+        if (strcmp(sil_lcm_map[i].channel, channel) == 0) {
+            sil_frame_t f;
+            if (sil_lcm_map[i].from_lcm(rbuf->data, (int)rbuf->data_size, &f) == 0) {
+                push(l, &f);
+            }
+            return;
+        }
+    }
+}
+
+static void on_step_msg(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
+    sil_lcm_t *l = (sil_lcm_t *)user;
+    sil_step_t m;
+    if (sil_step_t_decode(rbuf->data, 0, (int)rbuf->data_size, &m) < 0) {
+        return;
+    }
+    uint32_t id = SIL_CAN_ID_BYE;
+    if (strcmp(channel, "SIL_SYNC") == 0) {
+        id = SIL_CAN_ID_SYNC;
+    } else if (strcmp(channel, "SIL_ACK") == 0) {
+        id = SIL_CAN_ID_ACK;
+    }
+    sil_frame_t f = sil_frame_step(id, (uint32_t)m.step);
+    push(l, &f);
+}
+
+sil_lcm_t *sil_lcm_open(const char *url, sil_role_t role, char *err, unsigned errlen) {
+    sil_lcm_t *l = calloc(1, sizeof *l);
+    if (l == NULL) {
+        return NULL;
+    }
+    l->role = role;
+    l->lcm = lcm_create(url);
+    if (l->lcm == NULL) {
+        if (err != NULL) {
+            snprintf(err, errlen,
+                     "lcm:%s: lcm_create failed (bad URL, or no multicast route: run as root once "
+                     "'ip link set lo multicast on; ip route add 239.255.0.0/16 dev lo', tools/sil does it)",
+                     url);
+        }
+        free(l);
+        return NULL;
+    }
+    for (unsigned i = 0; i < sil_lcm_map_count; ++i) {
+        if (sil_lcm_map[i].sender != role) {
+            lcm_subscription_t *s = lcm_subscribe(l->lcm, sil_lcm_map[i].channel, on_map_msg, l);
+            if (s != NULL) {
+                (void)lcm_subscription_set_queue_capacity(s, 4096);
+            }
+        }
+    }
+    const char *own[2] = {role == SIL_ROLE_ECU ? "SIL_SYNC" : "SIL_ACK",
+                          role == SIL_ROLE_ECU ? "SIL_BYE_PLANT" : "SIL_BYE_ECU"};
+    for (unsigned i = 0; i < 2u; ++i) {
+        lcm_subscription_t *s = lcm_subscribe(l->lcm, own[i], on_step_msg, l);
+        if (s != NULL) {
+            (void)lcm_subscription_set_queue_capacity(s, 4096);
+        }
+    }
+    return l;
+}
+
+int sil_lcm_send(sil_lcm_t *l, const sil_frame_t *frame) {
+    if (frame->id == SIL_CAN_ID_SYNC || frame->id == SIL_CAN_ID_ACK || frame->id == SIL_CAN_ID_BYE) {
+        sil_step_t m = {.step = (int64_t)sil_frame_step_of(frame)};
+        const char *ch = frame->id == SIL_CAN_ID_SYNC  ? "SIL_SYNC"
+                         : frame->id == SIL_CAN_ID_ACK ? "SIL_ACK"
+                         : l->role == SIL_ROLE_ECU     ? "SIL_BYE_ECU"
+                                                       : "SIL_BYE_PLANT";
+        return sil_step_t_publish(l->lcm, ch, &m) == 0 ? 0 : -1;
+    }
+    for (unsigned i = 0; i < sil_lcm_map_count; ++i) {
+        if (sil_lcm_map[i].id == frame->id) {
+            uint8_t buf[256];
+            int n = sil_lcm_map[i].to_lcm(frame, buf, (int)sizeof buf);
+            if (n < 0) {
+                errno = EINVAL;
+                return -1;
+            }
+            return lcm_publish(l->lcm, sil_lcm_map[i].channel, buf, (unsigned)n) == 0 ? 0 : -1;
+        }
+    }
+    errno = ENOENT;
+    return -1;
+}
+
+int sil_lcm_recv(sil_lcm_t *l, sil_frame_t *frame, int64_t timeout_us) {
+    int64_t deadline = timeout_us < 0 ? -1 : sil_now_ns() + timeout_us * 1000;
+    int fd = lcm_get_fileno(l->lcm);
+    for (;;) {
+        if (l->n > 0u) {
+            *frame = l->q[l->head];
+            l->head = (l->head + 1u) % QCAP;
+            l->n--;
+            return 1;
+        }
+        int64_t left_us = -1;
+        if (deadline >= 0) {
+            left_us = (deadline - sil_now_ns()) / 1000;
+            if (left_us < 0) {
+                left_us = 0;
+            }
+        }
+        int r = sil_bus_wait_readable(fd, left_us);
+        if (r < 0) {
+            return -1;
+        }
+        if (r == 0) {
+            if (left_us == 0) {
+                return 0;
+            }
+            continue;
+        }
+        if (lcm_handle(l->lcm) != 0) {
+            errno = EIO;
+            return -1;
+        }
+    }
+}
+
+int sil_lcm_fd(const sil_lcm_t *l) { return lcm_get_fileno(l->lcm); }
+
+void sil_lcm_close(sil_lcm_t *l) {
+    if (l == NULL) {
+        return;
+    }
+    lcm_destroy(l->lcm);
+    free(l);
+}
