@@ -1,0 +1,43 @@
+"""Where the project's binaries and tools live (overridable for tests and remote workers)."""
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+#: The repository root (this file is tools/experiment_lib/paths.py).
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def build_dir() -> Path:
+    """The build tree whose binaries are used: ``$SEAT_BUILD_DIR`` or ``build/release``."""
+    return Path(os.environ.get("SEAT_BUILD_DIR", ROOT / "build" / "release"))
+
+
+def plant_path() -> Path:
+    """``roller_plant``: ``$SEAT_PLANT`` or ``<build_dir>/bin/roller_plant``."""
+    return Path(os.environ.get("SEAT_PLANT", build_dir() / "bin" / "roller_plant"))
+
+
+def sil_path() -> Path:
+    """``tools/sil`` (the SIL engineer's two-process runner)."""
+    return Path(os.environ.get("SEAT_SIL", ROOT / "tools" / "sil"))
+
+
+def fuzzygen_path() -> Path:
+    """``tools/fuzzygen`` (FCL -> firmware tables)."""
+    return Path(os.environ.get("SEAT_FUZZYGEN", ROOT / "tools" / "fuzzygen"))
+
+
+def default_fcl() -> Path:
+    """The checked-in controller spec ``firmware/config/seat_fuzzy.fcl``."""
+    return ROOT / "firmware" / "config" / "seat_fuzzy.fcl"
+
+
+def file_sha256(path: Path | str) -> str:
+    """Hex SHA-256 of a file's bytes ('' when it does not exist)."""
+    try:
+        with open(path, "rb") as f:
+            return hashlib.file_digest(f, "sha256").hexdigest()
+    except FileNotFoundError:
+        return ""

@@ -1,0 +1,316 @@
+"""The experiment's report: ``summary.json``, ``comparison.md`` (ours vs the paper), ``index.html``, run files.
+
+Pure functions compute the comparison quantities (:func:`reductions`, :func:`trend`); the writers only format.
+The paper's numbers are constants here (Nguyen, Zhang & Zhou 2023, Sec. 3.2-3.3, Tab. 7, Fig. 10).
+"""
+from __future__ import annotations
+
+import base64
+import html
+import io
+import json
+import math
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from experiment_lib import metrics as metrics_mod
+
+#: The paper's results (facts.md Sec. 1).
+PAPER = {
+    "a_w_reduction_pct": {"sas": 38.5, "ps_qzss": 69.6, "sas_qzss": 75.7},
+    "psd_peak_m2ps3": {"ps": 0.529, "sas": 0.351, "ps_qzss": 0.194, "sas_qzss": 0.136},
+    "psd_peak_hz": 3.698,
+    "psd_reduction_pct": {"sas": 33.6, "ps_qzss": 63.3, "sas_qzss": 74.3},
+    "fig10_mass_trend": "a_w falls as the driver mass rises (PS, PS+QZSS, SAS+QZSS); SAS+QZSS lowest and flattest",
+    "fig10_speed_trend": "a_w rises with the speed (all seats); SAS+QZSS lowest at every speed",
+}
+SEATS = ("ps", "sas", "ps_qzss", "sas_qzss")
+SEAT_NAME = {"ps": "PS", "sas": "SAS", "ps_qzss": "PS + QZSS", "sas_qzss": "SAS + QZSS"}
+
+#: The model assumptions (plant_sim/MODEL.md, facts.md Sec. 1) that explain a difference from the paper.
+ASSUMPTIONS = {
+    "a_w": ("ISO 2631-1 Wk weighting (facts Sec. 3): the paper's Eq. 17 is the unweighted RMS; our a_w applies Wk, "
+            "which attenuates the drum's 28 Hz line and the cab modes above 8 Hz, so reductions by the seat's "
+            "1-3 Hz isolation show more strongly in a_w than in the unweighted RMS. Both are tabulated."),
+    "inertia": ("Unpublished inertias, eccentric moment, Bekker exponent and wheel width (facts Sec. 1, "
+                "plant_sim/MODEL.md parameter table): the cab/frame pitch and roll inputs to the seat depend on them."),
+    "road": ("Road model (facts Sec. 1): Tab. 6 read as 3782.5e-6 m^3 (ISO 8608 class E), first-order "
+             "filtered-noise profile with exact OU discretisation and n00 = 0.011 cycle/m; the paper's "
+             "Eq. 11 is dimensionally wrong, so its effective road intensity is unknown."),
+    "qzss": ("QZSS geometry and static equilibrium solved from Tab. 3 (facts Sec. 1: b = 0.2444 m, c = 0.1784 m, "
+             "Z0 = 0.1735 m) and c_s = 120 N*s/m read for the printed 120 kN*s/m: the residual stiffness at "
+             "the operating point sets the isolation frequency of the QZSS seats."),
+    "controller": ("Controller inputs: the paper's idealised controller uses the true deflection and rate; the "
+                   "firmware sees 1 um-quantised deflection and a filtered differentiator for ec (firmware/app), "
+                   "so its damping lags the ideal one."),
+    "psd": ("PSD estimate: Welch, 0.1 Hz resolution over the whole record (analysis.spectral); the paper's "
+            "3.698 Hz for all four seats suggests a coarse fixed-bin estimate dominated by a vehicle mode, "
+            "whereas our peak frequency moves with each seat's own resonance."),
+    "mass": ("Seat sized for 85 kg: the QZSS is designed for the static load of the 85 kg driver, so lighter or "
+             "heavier drivers sit off the quasi-zero point (Eq. 15) and see a stiffer seat."),
+}
+
+
+def reductions(values: dict, base: str = "ps") -> dict:
+    """Percentage reduction of each entry vs ``values[base]``: 100*(base - x)/base."""
+    b = values.get(base)
+    return {k: (100.0 * (b - v) / b if b and v is not None and not math.isnan(v) else None)
+            for k, v in values.items() if k != base}
+
+
+def trend(x, y) -> dict:
+    """Least-squares slope of y(x), the share of consecutive steps in the slope's direction, and a word.
+
+    ``direction`` is ``rises`` / ``falls`` when the slope's sign holds for >= 2/3 of the steps, else ``mixed``.
+    """
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = x[ok], y[ok]
+    if len(x) < 2:
+        return {"slope": None, "monotone_share": None, "direction": "n/a"}
+    order = np.argsort(x)
+    x, y = x[order], y[order]
+    slope = float(np.polyfit(x, y, 1)[0])
+    d = np.sign(np.diff(y))
+    share = float(np.mean(d == np.sign(slope))) if slope != 0 else 0.0
+    direction = ("rises" if slope > 0 else "falls") if share >= 2 / 3 else "mixed"
+    return {"slope": slope, "monotone_share": share, "direction": direction}
+
+
+def _png(fig) -> str:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return base64.b64encode(buf.getvalue()).decode()
+
+
+def _plots(cols: dict, pp: dict, sweeps: dict) -> dict:
+    """Base64 PNGs: time series, PSD overlay (Fig. 9 style), a_w bars (Fig. 8b), Fig. 10 sweeps."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from analysis import spectral
+
+    out = {}
+    colours = {"ps": "tab:red", "sas": "tab:blue", "ps_qzss": "tab:orange", "sas_qzss": "tab:green"}
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    for s in SEATS:
+        if s in cols:
+            t = cols[s]["t_s"]
+            m = (t >= t[-1] - 10.0)
+            ax.plot(t[m], cols[s]["seat_acc_mps2"][m], lw=0.6, label=SEAT_NAME[s], color=colours[s])
+    ax.set(xlabel="t (s)", ylabel="seat acceleration (m/s²)", title="Seat acceleration, last 10 s (cf. paper Fig. 8a)")
+    ax.legend(ncol=4, fontsize=8)
+    out["time"] = _png(fig)
+
+    fig, ax = plt.subplots(figsize=(9, 4))
+    for s in SEATS:
+        if s in cols:
+            c = cols[s]
+            fs = metrics_mod.sample_rate_hz(c["t_s"])
+            f, p = spectral.psd(c["seat_acc_mps2"], fs, resolution_hz=max(0.1, fs / len(c["t_s"])))
+            m = (f > 0) & (f <= 50)
+            ax.loglog(f[m], p[m], lw=0.9, label=f"{SEAT_NAME[s]} (ours)", color=colours[s])
+            ax.plot([PAPER["psd_peak_hz"]], [PAPER["psd_peak_m2ps3"][s]], "x", ms=9, color=colours[s])
+    ax.axvspan(0.5, 4.0, color="grey", alpha=0.15, label="0.5-4 Hz")
+    ax.set(xlabel="f (Hz)", ylabel="PSD ((m/s²)²/Hz)", title="Seat-acceleration PSD (x: paper Tab. 7 peaks)")
+    ax.legend(fontsize=8)
+    out["psd"] = _png(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    names = [s for s in SEATS if pp.get(s)]
+    vals = [pp[s]["a_w_mps2"] for s in names]
+    ax.bar([SEAT_NAME[s] for s in names], vals, color=[colours[s] for s in names])
+    for i, v in enumerate(vals):
+        ax.text(i, v, f"{v:.3f}", ha="center", va="bottom", fontsize=8)
+    ax.set(ylabel="a_w (m/s²)", title="Seat a_w (ISO 2631-1 Wk), paper point (cf. paper Fig. 8b)")
+    out["aw"] = _png(fig)
+
+    for name, xkey, xlabel in (("fig10_mass", "driver_mass", "driver mass (kg)"), ("fig10_speed", "speed", "speed (m/s)")):
+        sw = sweeps.get(name)
+        if not sw:
+            continue
+        fig, ax = plt.subplots(figsize=(6, 3.8))
+        for s in SEATS:
+            d = sw["seats"].get(s)
+            if d:
+                ax.plot(d["x"], d["a_w_mps2"], "o-", label=SEAT_NAME[s], color=colours[s], ms=4)
+        ax.set(xlabel=xlabel, ylabel="a_w (m/s²)", title=f"Paper Fig. 10({'a' if xkey == 'driver_mass' else 'b'}): a_w vs {xlabel.split(' (')[0]}")
+        ax.legend(fontsize=8)
+        out[name] = _png(fig)
+    return out
+
+
+def _sweep_summary(rows: list, xkey: str) -> dict:
+    seats = {}
+    for s in SEATS:
+        rr = sorted((r for r in rows if r.get("seat") == s), key=lambda r: r.get(xkey, 0))
+        if not rr:
+            continue
+        x = [r[xkey] for r in rr]
+        y = [r.get("a_w_mps2") if r.get("status") == "ok" else None for r in rr]
+        seats[s] = {"x": x, "a_w_mps2": y, "travel_m": [r.get("defl_max_abs_m") for r in rr],
+                    "trend": trend(x, [math.nan if v is None else v for v in y])}
+    # is SAS+QZSS the lowest at every x?
+    lowest = None
+    if "sas_qzss" in seats and len(seats) == 4:
+        lowest = all(
+            seats["sas_qzss"]["a_w_mps2"][i] is not None and
+            all(seats[s]["a_w_mps2"][i] is not None and seats["sas_qzss"]["a_w_mps2"][i] <= seats[s]["a_w_mps2"][i]
+                for s in SEATS)
+            for i in range(len(seats["sas_qzss"]["x"])))
+    failed = [r.get("label") for r in rows if r.get("status") != "ok"]
+    return {"x": xkey, "seats": seats, "sas_qzss_lowest_everywhere": lowest, "failed": failed}
+
+
+def _f(v, d=3, suffix=""):
+    return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{d}f}{suffix}"
+
+
+def comparison_md(s: dict) -> str:
+    """The side-by-side table of our values and the paper's, each difference with its named assumption."""
+    pp, red, redf, pk, pkr = (s["paper_point"], s["a_w_reduction_pct"], s["a_w_reduction_pct_float"],
+                              s["psd_peak"], s["psd_reduction_pct"])
+    m = s["meta"]
+    path = {"lcm": "firmware over SIL (LCM lockstep)", "vcan": "firmware over SIL (SocketCAN vcan0)",
+            "fast": "firmware in-process (--controller firmware)"}[m["mode"]]
+    L = [f"# Ours vs the paper (Nguyen, Zhang & Zhou 2023)", "",
+         f"Paper operating point (Tab. 3-6: v0 = 1.67 m/s, f = 28 Hz, m_s = 85 kg, paper road), {m['duration_s']:g} s "
+         f"per run, seed {m['seed']}; SAS seats: {path}; 'float' = the paper's idealised controller (exact "
+         f"double-precision fuzzy, true deflection and rate). No parameter was tuned to match the paper."
+         + (" **Quick mode: short runs, coarse sweeps — indicative only.**" if m["quick"] else ""), "",
+         "## Seat a_w reduction vs the passive seat (paper Sec. 3.2)", "",
+         "| seat | a_w ours (m/s², Wk) | unweighted RMS ours (m/s²) | reduction ours (firmware) | reduction ours (float) | reduction paper | explained by |",
+         "|---|---|---|---|---|---|---|"]
+    why_red = {"sas": "a_w, controller", "ps_qzss": "a_w, qzss", "sas_qzss": "a_w, qzss, controller"}
+    for seat in SEATS:
+        r = pp.get(seat) or {}
+        L.append(f"| {SEAT_NAME[seat]} | {_f(r.get('a_w_mps2'), 4)} | {_f(r.get('rms_mps2'), 4)} | "
+                 f"{_f(red.get(seat), 1, ' %') if seat != 'ps' else '-'} | {_f(redf.get(seat), 1, ' %') if seat != 'ps' else '-'} | "
+                 f"{_f(PAPER['a_w_reduction_pct'].get(seat), 1, ' %') if seat != 'ps' else '-'} | "
+                 f"{why_red.get(seat, 'inertia, road')} |")
+    L += ["", "Unweighted-RMS reductions (the paper's Eq. 17 as printed): " + ", ".join(
+        f"{SEAT_NAME[k]} {_f(v, 1, ' %')}" for k, v in s["rms_reduction_pct"].items()) + ".", "",
+          "## Maximum seat-acceleration PSD in 0.5-4 Hz (paper Tab. 7)", "",
+          "| seat | peak ours ((m/s²)²/Hz) | at f ours (Hz) | peak paper | at f paper (Hz) | reduction ours | reduction paper | explained by |",
+          "|---|---|---|---|---|---|---|---|"]
+    for seat in SEATS:
+        r = pk.get(seat) or {}
+        L.append(f"| {SEAT_NAME[seat]} | {_f(r.get('psd_peak_m2ps3'), 4)} | {_f(r.get('psd_peak_hz'), 2)} | "
+                 f"{PAPER['psd_peak_m2ps3'][seat]:.3f} | {PAPER['psd_peak_hz']:.3f} | "
+                 f"{_f(pkr.get(seat), 1, ' %') if seat != 'ps' else '-'} | "
+                 f"{_f(PAPER['psd_reduction_pct'].get(seat), 1, ' %') if seat != 'ps' else '-'} | psd, road, inertia |")
+    L += ["", "## Fig. 10 trends", "", "| sweep | seat | a_w range ours (m/s²) | trend ours | slope ours | paper |",
+          "|---|---|---|---|---|---|"]
+    for name, unit in (("fig10_mass", "m/s² per kg"), ("fig10_speed", "m/s² per m/s")):
+        sw = s["sweeps"].get(name)
+        if not sw:
+            continue
+        for seat, d in sw["seats"].items():
+            ys = [v for v in d["a_w_mps2"] if v is not None]
+            rng = f"{min(ys):.4f} - {max(ys):.4f}" if ys else "n/a"
+            paper = ("falls" if seat != "sas" else "(not stated)") if name == "fig10_mass" else "rises"
+            L.append(f"| {name} | {SEAT_NAME[seat]} | {rng} | {d['trend']['direction']} "
+                     f"({_f(d['trend']['monotone_share'], 2)} of steps) | {_f(d['trend']['slope'], 5)} {unit} | {paper} |")
+        L.append(f"| {name} | SAS + QZSS lowest at every point | {sw['sas_qzss_lowest_everywhere']} | | | yes |")
+    L += ["", "## Firmware vs the idealised controller", "",
+          "| seat | a_w firmware | a_w float | difference |", "|---|---|---|---|"]
+    for seat, d in s["firmware_vs_float"].items():
+        L.append(f"| {SEAT_NAME[seat]} | {_f(d['firmware'], 4)} | {_f(d['float'], 4)} | {_f(d['diff_pct'], 2, ' %')} |")
+    L += ["", "## Named model assumptions (the 'explained by' column)", ""]
+    for k, v in ASSUMPTIONS.items():
+        L.append(f"- **{k}** — {v}")
+    L += ["", "Details of every assumption: `plant_sim/MODEL.md`; checked facts: `shared/reference/facts.md`."]
+    if m.get("sil_note"):
+        L += ["", f"Note: {m['sil_note']}."]
+    return "\n".join(L) + "\n"
+
+
+def _table_html(rows, header) -> str:
+    h = "".join(f"<th>{html.escape(str(c))}</th>" for c in header)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in r) + "</tr>" for r in rows)
+    return f"<table><tr>{h}</tr>{body}</table>"
+
+
+def index_html(s: dict, plots: dict, comparison: str) -> str:
+    """A self-contained HTML page: plots embedded as PNG, summary tables, the comparison as preformatted text."""
+    pp = s["paper_point"]
+    keys = ["a_w_mps2", "rms_mps2", "vdv_mps175", "mtvv_mps2", "crest", "psd_peak_hz", "psd_peak_m2ps3",
+            "seat_factor", "defl_max_abs_m", "c_semi_mean_Nspm", "wall_s"]
+    rows = [[k] + [_f(r.get(m_), 4) if isinstance(r.get(m_), (int, float)) else r.get(m_, "") for m_ in keys]
+            for k, r in pp.items() if r]
+    imgs = "".join(f'<figure><img src="data:image/png;base64,{v}" alt="{k}"><figcaption>{k}</figcaption></figure>'
+                   for k, v in plots.items())
+    t = s.get("timings_s", {})
+    return f"""<!doctype html><html><head><meta charset="utf-8"><title>Seat suspension experiment</title>
+<style>body{{font-family:sans-serif;max-width:1100px;margin:auto}}table{{border-collapse:collapse;font-size:13px}}
+td,th{{border:1px solid #bbb;padding:3px 6px}}figure{{display:inline-block;margin:6px}}pre{{white-space:pre-wrap;font-size:12px}}</style>
+</head><body><h1>Seat-suspension experiment</h1>
+<p>Plant {html.escape(s['meta']['plant'])} (sha256 {s['meta']['plant_sha256'][:12]}), git {html.escape(s['meta']['git'])},
+mode {html.escape(s['meta']['mode'])}, {s['meta']['duration_s']:g} s runs{', QUICK' if s['meta']['quick'] else ''}.
+Run files: <code>runs/</code>, sweep tables: <code>sweeps/</code>.</p>
+<h2>Paper operating point</h2>{_table_html(rows, ['config'] + keys)}
+<h2>Plots</h2>{imgs}
+<h2>Comparison with the paper</h2><pre>{html.escape(comparison)}</pre>
+<p>Timings (s): {html.escape(json.dumps(t))}</p></body></html>
+"""
+
+
+def write_report(out: Path, by_config: dict, sweep_rows: dict, meta: dict, timings: dict, work: Path) -> dict:
+    """Write run files, sweep tables, ``comparison.md`` and ``index.html`` into ``out``; return the summary dict."""
+    runs_dir = out / "runs"
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    cols, pp = {}, {}
+    for name, row in by_config.items():
+        pp[name] = {k: v for k, v in row.items() if k not in ("csv",)}
+        if row.get("csv") and Path(row["csv"]).exists():
+            src = Path(row["csv"]).parent
+            dst = runs_dir / name
+            shutil.copytree(src, dst)
+            pp[name]["run_dir"] = f"runs/{name}"
+            base = name if "_float" in name else name
+            if base in SEATS:
+                cols[base] = metrics_mod.read_columns(dst / "plant.csv")
+    sweeps_dir = out / "sweeps"
+    sweeps_dir.mkdir(exist_ok=True)
+    for name in sweep_rows:
+        for f in ("results.csv", "results.parquet"):
+            if (work / name / f).exists():
+                shutil.copy2(work / name / f, sweeps_dir / f"{name}.{f.split('.')[1]}")
+    aw = {k: (pp.get(k) or {}).get("a_w_mps2") for k in SEATS}
+    awf = {"ps": aw["ps"], "sas": (pp.get("sas_float") or {}).get("a_w_mps2"),
+           "ps_qzss": aw["ps_qzss"], "sas_qzss": (pp.get("sas_qzss_float") or {}).get("a_w_mps2")}
+    rms = {k: (pp.get(k) or {}).get("rms_mps2") for k in SEATS}
+    pk = {k: {"psd_peak_m2ps3": (pp.get(k) or {}).get("psd_peak_m2ps3"), "psd_peak_hz": (pp.get(k) or {}).get("psd_peak_hz")}
+          for k in SEATS}
+    fvf = {}
+    for s in ("sas", "sas_qzss"):
+        a, b = aw.get(s), awf.get(s)
+        fvf[s] = {"firmware": a, "float": b, "diff_pct": 100.0 * (a - b) / b if a is not None and b else None}
+    sweeps = {name: _sweep_summary(rows, "driver_mass" if "mass" in name else "speed")
+              for name, rows in sweep_rows.items()}
+    summary = {
+        "meta": meta,
+        "paper": PAPER,
+        "paper_point": pp,
+        "a_w_reduction_pct": reductions(aw),
+        "a_w_reduction_pct_float": reductions(awf),
+        "rms_reduction_pct": reductions(rms),
+        "psd_peak": pk,
+        "psd_reduction_pct": reductions({k: v["psd_peak_m2ps3"] for k, v in pk.items()}),
+        "firmware_vs_float": fvf,
+        "sweeps": sweeps,
+        "assumptions": ASSUMPTIONS,
+        "timings_s": timings,
+    }
+    comp = comparison_md(summary)
+    (out / "comparison.md").write_text(comp)
+    plots = _plots(cols, pp, sweeps)
+    (out / "index.html").write_text(index_html(summary, plots, comp))
+    return summary

@@ -1,0 +1,136 @@
+"""One run = one Dask task: start the plant (or ``tools/sil``), compute the metrics, return a result row.
+
+The task never raises for a failed run: the row carries ``status = "failed"`` and the error (exit code and
+the last lines of stderr), so one bad point does not stop a sweep.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+from experiment_lib import metrics as metrics_mod
+from experiment_lib import paths
+from experiment_lib.spec import PARAMS, Run, format_value
+
+#: exit codes of roller_plant (plant contract)
+EXIT_TEXT = {2: "bad input", 3: "divergence"}
+
+
+def plant_command(run: Run, plant: str, out_csv: str) -> list:
+    """The ``roller_plant`` argv for a run (transport ``plant``)."""
+    cmd = [str(plant)]
+    for name, value in run.params:
+        opt = PARAMS[name][0]
+        if opt is not None:
+            cmd += [opt, format_value(value)]
+    for key, value in run.sets:
+        cmd += ["--set", f"{key}={format_value(value)}"]
+    cmd += ["--out", out_csv]
+    return cmd
+
+
+def sil_command(run: Run, sil: str, out_dir: str) -> list:
+    """The ``tools/sil`` argv for a run with transport ``sil-lcm`` / ``sil-vcan``."""
+    p = run.p
+    bus = p["transport"].split("-", 1)[1]
+    cmd = [str(sil), "--bus", bus, "--seat", p["seat"]]
+    if "duration" in p:
+        cmd += ["--duration", format_value(p["duration"])]
+    if "seed" in p:
+        cmd += ["--seed", format_value(p["seed"])]
+    return cmd + ["--out", out_dir]
+
+
+def _tail(text: str, n: int = 6) -> str:
+    lines = [ln for ln in text.strip().splitlines() if ln.strip()]
+    return " | ".join(lines[-n:])[-800:]
+
+
+def execute(run: Run, run_id: str, plant: str | None = None, sil: str | None = None,
+            keep_dir: str | None = None, skip_s: float = 0.0, timeout_s: float | None = None) -> dict:
+    """Run the simulation of ``run`` and return its result row (params, status, error, metrics).
+
+    Parameters
+    ----------
+    run : Run
+        The run's parameters.
+    run_id : str
+        Its id (names the kept folder).
+    plant, sil : str, optional
+        Paths of ``roller_plant`` and ``tools/sil`` (defaults: :mod:`experiment_lib.paths`).
+    keep_dir : str, optional
+        Keep the run's files under ``keep_dir/<run_id>/`` (plant.csv, meta, logs); otherwise a temporary
+        folder on the worker is removed after the metrics are computed.
+    skip_s : float
+        Transient discarded before the metrics, s.
+    timeout_s : float, optional
+        Wall-clock limit of the subprocess, s (default 60 s + 20 x the simulated duration).
+    """
+    plant = str(plant or paths.plant_path())
+    sil = str(sil or paths.sil_path())
+    p = run.p
+    row = {"id": run_id, "label": run.label()}
+    row.update({k: v for k, v in run.params})
+    row.update({f"set.{k}": format_value(v) for k, v in run.sets})
+    if keep_dir:
+        work = Path(keep_dir) / run_id
+        if work.exists():
+            shutil.rmtree(work)
+        work.mkdir(parents=True)
+    else:
+        work = Path(tempfile.mkdtemp(prefix=f"seat-run-{run_id}-"))
+    transport = p.get("transport", "plant")
+    if transport == "plant":
+        csv = work / "plant.csv"
+        cmd = plant_command(run, plant, str(csv))
+    else:
+        csv = work / "plant.csv"  # tools/sil writes DIR/plant.csv
+        cmd = sil_command(run, sil, str(work))
+    if timeout_s is None:
+        timeout_s = 60.0 + 20.0 * float(p.get("duration", 60.0))
+    t0 = time.perf_counter()
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s,
+                              stdin=subprocess.DEVNULL, env=dict(os.environ))
+        rc, err = proc.returncode, proc.stderr
+        if keep_dir:
+            (work / "run.log").write_text("$ " + " ".join(cmd) + "\n" + proc.stdout + proc.stderr)
+    except subprocess.TimeoutExpired as e:
+        rc, err = -1, f"timeout after {timeout_s:.0f} s: {(e.stderr or b'')!r}"
+    except OSError as e:
+        rc, err = -1, f"cannot start {cmd[0]}: {e.strerror}"
+    row["wall_s"] = round(time.perf_counter() - t0, 3)
+    row["exit_code"] = rc
+    try:
+        if rc != 0:
+            why = EXIT_TEXT.get(rc, "error")
+            row.update(status="failed", error=f"exit {rc} ({why}): {_tail(err)}")
+            return row
+        if not csv.exists():
+            row.update(status="failed", error=f"exit 0 but no {csv.name} written: {_tail(err)}")
+            return row
+        try:
+            row.update(metrics_mod.metrics_from_csv(csv, skip_s=skip_s))
+        except Exception as e:  # noqa: BLE001 - any analysis error is this run's error
+            row.update(status="failed", error=f"metrics: {type(e).__name__}: {e}")
+            return row
+        meta = csv.with_name(csv.name + ".meta.json")
+        if meta.exists():
+            try:
+                m = json.loads(meta.read_text())
+                row["plant_version"] = str(m.get("version", ""))
+            except (OSError, ValueError):
+                pass
+        row["status"] = "ok"
+        row["error"] = ""
+        if keep_dir:
+            row["csv"] = str(csv)
+        return row
+    finally:
+        if not keep_dir:
+            shutil.rmtree(work, ignore_errors=True)

@@ -1,0 +1,238 @@
+"""``tools/sweep SPEC.toml [--scheduler tcp://HOST:PORT] [--workers N] -o DIR``: sweeps on dask.distributed.
+
+Each run of the spec (:mod:`experiment_lib.spec`) is one Dask task (:func:`experiment_lib.runner.execute`)
+on a ``LocalCluster`` (default, N worker processes, one thread each) or on an existing scheduler.
+Outputs in DIR:
+
+``runs.jsonl``
+    the journal: one JSON row per finished run, appended as results arrive. A run whose id (hash of its
+    parameters and of the plant binary) has an ``ok`` row is skipped on the next invocation (resume);
+    failed runs are retried.
+``results.csv``, ``results.parquet``
+    one row per run of the spec, in spec order: parameters, ``status`` (ok/failed), ``error``, the metrics
+    of :data:`experiment_lib.metrics.METRICS`, wall time, plant version. Written atomically at the end.
+``runs/<id>/``
+    only with ``keep_csv = true``: each run's plant CSV and log.
+"""
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import os
+import sys
+from pathlib import Path
+
+from experiment_lib import paths, runner
+from experiment_lib.metrics import METRICS
+from experiment_lib.spec import Spec, SpecError, load_spec
+
+FIRST_COLS = ["id", "label", "status", "seat", "controller", "transport", "duration", "seed", "speed",
+              "driver_mass", "road", "drum_freq", "config"]
+LAST_COLS = ["wall_s", "exit_code", "plant_version", "error", "csv"]
+
+
+@contextlib.contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None):
+    """A ``distributed.Client``: connected to ``scheduler`` if given, else on a fresh ``LocalCluster``.
+
+    The local cluster has ``workers`` processes (default: CPU count) with one thread each (every task
+    runs one single-threaded simulation), no dashboard, and is closed on exit.
+    """
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        client = Client(scheduler, timeout="30s")
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    n = workers or os.cpu_count() or 2
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                           silence_logs=40)
+    client = Client(cluster)
+    try:
+        yield client
+    finally:
+        client.close()
+        cluster.close()
+
+
+def read_journal(path: Path) -> dict:
+    """Latest row per run id from a ``runs.jsonl`` journal (a torn last line is ignored)."""
+    rows = {}
+    if path.exists():
+        for line in path.read_text().splitlines():
+            try:
+                r = json.loads(line)
+            except ValueError:
+                continue
+            if isinstance(r, dict) and "id" in r:
+                rows[r["id"]] = r
+    return rows
+
+
+def _append(path: Path, row: dict) -> None:
+    with open(path, "a") as f:
+        f.write(json.dumps(row, sort_keys=True, allow_nan=True) + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def columns_of(rows: list) -> list:
+    """Stable column order: identity/parameters, set.* keys, metrics, bookkeeping."""
+    present = set().union(*[r.keys() for r in rows]) if rows else set()
+    cols = [c for c in FIRST_COLS if c in present]
+    cols += sorted(c for c in present if c.startswith("set."))
+    cols += [c for c in METRICS if c in present]
+    cols += sorted(present - set(cols) - set(LAST_COLS))
+    cols += [c for c in LAST_COLS if c in present]
+    return cols
+
+
+def write_table(rows: list, out_dir: Path) -> tuple:
+    """Write ``results.csv`` and ``results.parquet`` atomically (temp file + rename); return the paths."""
+    import csv
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    cols = columns_of(rows)
+    csv_path, pq_path = out_dir / "results.csv", out_dir / "results.parquet"
+    tmp = csv_path.with_suffix(".csv.tmp")
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({c: ("" if r.get(c) is None else r.get(c)) for c in cols})
+    os.replace(tmp, csv_path)
+    table = {}
+    for c in cols:
+        vals = [r.get(c) for r in rows]
+        kinds = {type(v) for v in vals if v is not None}
+        if kinds <= {int, float} and kinds:
+            vals = [None if v is None else float(v) for v in vals] if float in kinds else vals
+        elif kinds - {str}:
+            vals = [None if v is None else str(v) for v in vals]
+        table[c] = vals
+    tmp = pq_path.with_suffix(".parquet.tmp")
+    pq.write_table(pa.table(table), tmp)
+    os.replace(tmp, pq_path)
+    return csv_path, pq_path
+
+
+def run_batch(client, items, journal: Path, plant: str, sil: str, keep_dir: str | None = None,
+              skip_s: float = 0.0, bar=None, desc: str = "sweep") -> dict:
+    """Run ``items`` (a list of ``(Run, id)``) on ``client``; runs with an ``ok`` row in ``journal`` are skipped.
+
+    Every finished run is appended to the journal at once (so an interrupted batch resumes where it
+    stopped). Returns ``{id: row}`` for all items.
+    """
+    done = {k: v for k, v in read_journal(journal).items() if v.get("status") == "ok"}
+    results = {i: done[i] for _, i in items if i in done}
+    todo, seen = [], set()
+    for r, i in items:
+        if i not in done and i not in seen:
+            seen.add(i)
+            todo.append((r, i))
+    if bar is not None and len(results):
+        bar.update(len({i for _, i in items if i in results}))
+    if not todo:
+        return results
+    from dask.distributed import as_completed
+
+    futs = {}
+    for r, i in todo:
+        f = client.submit(runner.execute, r, i, plant, sil, keep_dir, skip_s, key=f"run-{i}", pure=False)
+        futs[f] = (r, i)
+    for f in as_completed(list(futs)):
+        r, i = futs[f]
+        try:
+            row = f.result()
+        except Exception as e:  # noqa: BLE001 - worker lost etc.: record, keep going
+            row = {"id": i, "label": r.label(), **dict(r.params), "status": "failed",
+                   "error": f"task: {type(e).__name__}: {e}"}
+        results[i] = row
+        _append(journal, row)
+        if bar is not None:
+            bar.update(1)
+            if row.get("status") != "ok":
+                bar.write(f"{desc}: run {r.label()} failed: {str(row.get('error', ''))[:300]}")
+    return results
+
+
+def run_sweep(spec: Spec, out_dir, client=None, scheduler: str | None = None, workers: int | None = None,
+              plant: str | None = None, sil: str | None = None, progress: bool = True,
+              desc: str = "sweep") -> list:
+    """Run every run of ``spec`` on Dask (skipping journalled ``ok`` runs); return rows in spec order.
+
+    Parameters
+    ----------
+    spec : Spec
+        Parsed sweep spec.
+    out_dir : path
+        Output folder (created); see the module docstring for its contents.
+    client : distributed.Client, optional
+        Use this client; otherwise one is made by :func:`dask_client` (``scheduler``/``workers``).
+    plant, sil : str, optional
+        ``roller_plant`` and ``tools/sil`` paths, which must exist on every worker.
+    """
+    from tqdm import tqdm
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    plant = str(plant or paths.plant_path())
+    sil = str(sil or paths.sil_path())
+    salt = paths.file_sha256(plant)
+    items = [(r, r.run_id(salt)) for r in spec.runs]
+    journal = out_dir / "runs.jsonl"
+    keep_dir = str((out_dir / "runs").resolve()) if spec.keep_csv else None
+    bar = tqdm(total=len(items), desc=desc, unit="run", disable=not progress, file=sys.stderr,
+               dynamic_ncols=True)
+    done = {k for k, v in read_journal(journal).items() if v.get("status") == "ok"}
+    if all(i in done for _, i in items):
+        results = run_batch(None, items, journal, plant, sil, keep_dir, spec.skip_s, bar, desc)
+    else:
+        with (contextlib.nullcontext(client) if client is not None else dask_client(scheduler, workers)) as cl:
+            results = run_batch(cl, items, journal, plant, sil, keep_dir, spec.skip_s, bar, desc)
+    bar.close()
+    rows = [results[i] for _, i in items]
+    write_table(rows, out_dir)
+    return rows
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="tools/sweep", description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("spec", help="sweep spec (TOML), format in tools/experiment_lib/spec.py")
+    ap.add_argument("-o", "--out", required=True, help="output folder (results.csv/.parquet, runs.jsonl)")
+    ap.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://10.0.0.1:8786")
+    ap.add_argument("--workers", type=int, help="LocalCluster worker processes (default: CPU count)")
+    ap.add_argument("--plant", help="roller_plant binary (default: build/release/bin/roller_plant or $SEAT_PLANT)")
+    ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+    a = ap.parse_args(argv)
+    if a.workers is not None and a.workers < 1:
+        print("tools/sweep: --workers must be >= 1", file=sys.stderr)
+        return 2
+    try:
+        spec = load_spec(a.spec)
+    except SpecError as e:
+        print(f"tools/sweep: {e}", file=sys.stderr)
+        return 2
+    plant = a.plant or str(paths.plant_path())
+    if not a.scheduler and not os.access(plant, os.X_OK):
+        print(f"tools/sweep: plant binary {plant} not found (build: cmake --preset release && "
+              f"cmake --build --preset release, or pass --plant)", file=sys.stderr)
+        return 2
+    rows = run_sweep(spec, a.out, scheduler=a.scheduler, workers=a.workers, plant=plant,
+                     progress=not a.no_progress)
+    bad = [r for r in rows if r.get("status") != "ok"]
+    print(f"tools/sweep: {len(rows) - len(bad)}/{len(rows)} runs ok -> {Path(a.out) / 'results.csv'}")
+    for r in bad:
+        print(f"  failed: {r.get('label')}: {r.get('error')}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
