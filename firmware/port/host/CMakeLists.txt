@@ -2,14 +2,16 @@
 # host process (seat_ecu_sil). LCM comes from the pinned PyPI wheel in .venv (facts §6).
 
 # --- LCM from the .venv wheel ----------------------------------------------------------------------------
-file(GLOB _lcm_cfg_dirs "${CMAKE_SOURCE_DIR}/.venv/lib/python3*/site-packages/lib/lcm/cmake")
-find_package(lcm CONFIG QUIET HINTS ${_lcm_cfg_dirs})
-if(NOT lcm_FOUND)
+if(NOT TARGET lcm)
+  file(GLOB _lcm_cfg_dirs "${CMAKE_SOURCE_DIR}/.venv/lib/python3*/site-packages/lib/lcm/cmake")
+  find_package(lcm CONFIG QUIET GLOBAL HINTS ${_lcm_cfg_dirs})
+endif()
+if(NOT TARGET lcm)
   message(WARNING "host port: LCM not found (run tools/bootstrap: lcm wheel in .venv); SIL targets skipped")
   return()
 endif()
-if(NOT TARGET seat_protocol OR NOT TARGET seat_ecu_app)
-  message(STATUS "host port: seat_protocol / seat_ecu_app not defined yet; SIL targets skipped")
+if(NOT TARGET seat_protocol OR NOT TARGET seat_lcm_c)
+  message(STATUS "host port: seat_protocol / seat_lcm_c not defined yet; SIL targets skipped")
   return()
 endif()
 get_target_property(_lcm_gen lcm-gen LOCATION)
@@ -23,28 +25,20 @@ add_custom_command(
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sil_step.lcm
   COMMENT "lcm-gen sil_step.lcm (generated at build time)")
 
-# --- the LCM mirror types of the DBC (generated and checked in by the APP engineer's tools/protogen) -----
-set(_proto_lcm_c ${CMAKE_SOURCE_DIR}/firmware/protocol/generated/lcm/c)
-if(TARGET seat_lcm_c)
-  set(_lcm_types seat_lcm_c)
-else()
-  file(GLOB _lcm_type_srcs ${_proto_lcm_c}/*.c)
-  add_library(seat_sil_lcm_types STATIC ${_lcm_type_srcs})
-  target_include_directories(seat_sil_lcm_types PUBLIC ${_proto_lcm_c})
-  target_link_libraries(seat_sil_lcm_types PUBLIC lcm)
-  set(_lcm_types seat_sil_lcm_types)
-endif()
-
 # --- transports: SocketCAN + LCM, fault injector --------------------------------------------------------
 add_library(seat_sil_step_lcm STATIC ${_gen}/sil_step_t.c)
 target_include_directories(seat_sil_step_lcm PUBLIC ${_gen})
 target_link_libraries(seat_sil_step_lcm PUBLIC lcm)
 add_library(seat_sil_bus STATIC sil_bus.c sil_bus_lcm.c sil_bus_lcm_map.c sil_fault.c)
 target_include_directories(seat_sil_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(seat_sil_bus PUBLIC seat_protocol ${_lcm_types} seat_sil_step_lcm lcm PRIVATE seat_fw_flags m)
+target_link_libraries(seat_sil_bus PUBLIC seat_protocol seat_lcm_c seat_sil_step_lcm lcm PRIVATE seat_fw_flags m)
 set_target_properties(seat_sil_bus seat_sil_step_lcm PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # --- the ECU as a host process ---------------------------------------------------------------------------
+if(NOT TARGET seat_ecu_app)
+  message(STATUS "host port: seat_ecu_app not defined yet; seat_ecu_sil skipped")
+  return()
+endif()
 add_executable(seat_ecu_sil seat_ecu_sil.c)
 target_link_libraries(seat_ecu_sil PRIVATE seat_ecu_app seat_sil_bus seat_fw_flags)
 set_target_properties(seat_ecu_sil PROPERTIES BUILD_RPATH "$<TARGET_FILE_DIR:lcm>")

@@ -247,7 +247,10 @@ int main(int argc, char **argv) {
             } else if (f.id == SIL_CAN_ID_BYE) {
                 why = "plant said bye";
                 break;
-            } else if (f.id != SIL_CAN_ID_ACK) {
+            } else if (f.id == SIL_CAN_ID_HELLO) {
+                sil_frame_t hello = sil_frame_step(SIL_CAN_ID_HELLO, sil_frame_step_of(&f));
+                (void)sil_bus_send(h.bus, &hello);
+            } else if (!sil_frame_is_harness(f.id)) {
                 seat_can_frame_t cf;
                 cf.id = f.id;
                 cf.len = f.len;
@@ -281,7 +284,10 @@ int main(int argc, char **argv) {
                 last_rx_ns = woke;
                 if (f.id == SIL_CAN_ID_BYE) {
                     bye = 1;
-                } else if (f.id != SIL_CAN_ID_SYNC && f.id != SIL_CAN_ID_ACK) {
+                } else if (f.id == SIL_CAN_ID_HELLO) {
+                    sil_frame_t hello = sil_frame_step(SIL_CAN_ID_HELLO, sil_frame_step_of(&f));
+                    (void)sil_bus_send(h.bus, &hello);
+                } else if (!sil_frame_is_harness(f.id)) {
                     seat_can_frame_t cf;
                     cf.id = f.id;
                     cf.len = f.len;

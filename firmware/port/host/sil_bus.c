@@ -44,6 +44,10 @@ sil_frame_t sil_frame_step(uint32_t id, uint32_t step) {
     return f;
 }
 
+bool sil_frame_is_harness(uint32_t id) {
+    return id == SIL_CAN_ID_SYNC || id == SIL_CAN_ID_ACK || id == SIL_CAN_ID_BYE || id == SIL_CAN_ID_HELLO;
+}
+
 uint32_t sil_frame_step_of(const sil_frame_t *frame) {
     return (uint32_t)frame->data[0] | ((uint32_t)frame->data[1] << 8) | ((uint32_t)frame->data[2] << 16) |
            ((uint32_t)frame->data[3] << 24);

@@ -14,7 +14,9 @@
 /// the fault injector dropped the sensor frame (then the ECU still ticks, as a real ECU with its own
 /// timer would, and its sensor timeout / failsafe logic runs on schedule).
 /// On CAN, SYNC/ACK are the harness IDs #SIL_CAN_ID_SYNC / #SIL_CAN_ID_ACK (not used by the DBC);
-/// on LCM they are channels `SIL_SYNC` / `SIL_ACK`.
+/// on LCM they are `sil_step_t` messages on channels `SIL_<NAME>_<SENDER>` (SIL_SYNC_PLANT, SIL_ACK_ECU,
+/// SIL_BYE_PLANT/_ECU, SIL_HELLO_PLANT/_ECU). Start-up: the plant repeats HELLO until the ECU answers
+/// HELLO, so no sample is sent before the ECU listens.
 ///
 /// Threading: none; every call is blocking with an explicit timeout (poll(2)), no busy wait.
 #ifndef SIL_BUS_H
@@ -38,6 +40,7 @@ typedef struct {
 #define SIL_CAN_ID_SYNC 0x7F0u  ///< plant → ECU: u32 step (little endian) in bytes 0..3
 #define SIL_CAN_ID_ACK 0x7F1u   ///< ECU → plant: u32 step (little endian) in bytes 0..3
 #define SIL_CAN_ID_BYE 0x7F2u   ///< either way: the sender is shutting down cleanly
+#define SIL_CAN_ID_HELLO 0x7F3u ///< either way: start-up handshake (the plant repeats it until answered)
 
 /// Which end of the bus a process is (decides what it subscribes to on LCM).
 typedef enum { SIL_ROLE_ECU = 0, SIL_ROLE_PLANT = 1 } sil_role_t;
@@ -66,7 +69,10 @@ int sil_bus_fd(const sil_bus_t *bus);
 /// Close and free. NULL is accepted.
 void sil_bus_close(sil_bus_t *bus);
 
-/// Build a SYNC/ACK/BYE harness frame for @p step.
+/// True for the harness IDs (SYNC, ACK, BYE, HELLO).
+bool sil_frame_is_harness(uint32_t id);
+
+/// Build a SYNC/ACK/BYE/HELLO harness frame for @p step.
 sil_frame_t sil_frame_step(uint32_t id, uint32_t step);
 
 /// Read the step counter of a SYNC/ACK frame (bytes 0..3, little endian).

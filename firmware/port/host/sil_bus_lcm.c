@@ -47,20 +47,31 @@ static void on_map_msg(const lcm_recv_buf_t *rbuf, const char *channel, void *us
     }
 }
 
+/// Harness frames on LCM: channel "SIL_<NAME>_<SENDER>".
+static const struct {
+    uint32_t id;
+    const char *name;
+} k_harness[] = {{SIL_CAN_ID_SYNC, "SYNC"}, {SIL_CAN_ID_ACK, "ACK"}, {SIL_CAN_ID_BYE, "BYE"}, {SIL_CAN_ID_HELLO, "HELLO"}};
+#define N_HARNESS (sizeof k_harness / sizeof k_harness[0])
+
+static void harness_channel(char *out, size_t n, unsigned i, sil_role_t sender) {
+    snprintf(out, n, "SIL_%s_%s", k_harness[i].name, sender == SIL_ROLE_ECU ? "ECU" : "PLANT");
+}
+
 static void on_step_msg(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
     sil_lcm_t *l = (sil_lcm_t *)user;
     sil_step_t m;
     if (sil_step_t_decode(rbuf->data, 0, (int)rbuf->data_size, &m) < 0) {
         return;
     }
-    uint32_t id = SIL_CAN_ID_BYE;
-    if (strcmp(channel, "SIL_SYNC") == 0) {
-        id = SIL_CAN_ID_SYNC;
-    } else if (strcmp(channel, "SIL_ACK") == 0) {
-        id = SIL_CAN_ID_ACK;
+    for (unsigned i = 0; i < N_HARNESS; ++i) {
+        size_t len = strlen(k_harness[i].name);
+        if (strncmp(channel + 4, k_harness[i].name, len) == 0 && channel[4 + len] == '_') {
+            sil_frame_t f = sil_frame_step(k_harness[i].id, (uint32_t)m.step);
+            push(l, &f);
+            return;
+        }
     }
-    sil_frame_t f = sil_frame_step(id, (uint32_t)m.step);
-    push(l, &f);
 }
 
 sil_lcm_t *sil_lcm_open(const char *url, sil_role_t role, char *err, unsigned errlen) {
@@ -88,10 +99,11 @@ sil_lcm_t *sil_lcm_open(const char *url, sil_role_t role, char *err, unsigned er
             }
         }
     }
-    const char *own[2] = {role == SIL_ROLE_ECU ? "SIL_SYNC" : "SIL_ACK",
-                          role == SIL_ROLE_ECU ? "SIL_BYE_PLANT" : "SIL_BYE_ECU"};
-    for (unsigned i = 0; i < 2u; ++i) {
-        lcm_subscription_t *s = lcm_subscribe(l->lcm, own[i], on_step_msg, l);
+    sil_role_t peer = role == SIL_ROLE_ECU ? SIL_ROLE_PLANT : SIL_ROLE_ECU;
+    for (unsigned i = 0; i < N_HARNESS; ++i) {
+        char ch[64];
+        harness_channel(ch, sizeof ch, i, peer);
+        lcm_subscription_t *s = lcm_subscribe(l->lcm, ch, on_step_msg, l);
         if (s != NULL) {
             (void)lcm_subscription_set_queue_capacity(s, 4096);
         }
@@ -100,13 +112,13 @@ sil_lcm_t *sil_lcm_open(const char *url, sil_role_t role, char *err, unsigned er
 }
 
 int sil_lcm_send(sil_lcm_t *l, const sil_frame_t *frame) {
-    if (frame->id == SIL_CAN_ID_SYNC || frame->id == SIL_CAN_ID_ACK || frame->id == SIL_CAN_ID_BYE) {
-        sil_step_t m = {.step = (int64_t)sil_frame_step_of(frame)};
-        const char *ch = frame->id == SIL_CAN_ID_SYNC  ? "SIL_SYNC"
-                         : frame->id == SIL_CAN_ID_ACK ? "SIL_ACK"
-                         : l->role == SIL_ROLE_ECU     ? "SIL_BYE_ECU"
-                                                       : "SIL_BYE_PLANT";
-        return sil_step_t_publish(l->lcm, ch, &m) == 0 ? 0 : -1;
+    for (unsigned i = 0; i < N_HARNESS; ++i) {
+        if (k_harness[i].id == frame->id) {
+            sil_step_t m = {.step = (int64_t)sil_frame_step_of(frame)};
+            char ch[64];
+            harness_channel(ch, sizeof ch, i, l->role);
+            return sil_step_t_publish(l->lcm, ch, &m) == 0 ? 0 : -1;
+        }
     }
     for (unsigned i = 0; i < sil_lcm_map_count; ++i) {
         if (sil_lcm_map[i].id == frame->id) {

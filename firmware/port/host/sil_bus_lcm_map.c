@@ -6,7 +6,7 @@
 /// generated codec (firmware/protocol/generated/seat_can.c); the LCM marshalling is lcm-gen's.
 #include "sil_bus_lcm_map.h"
 
-#include "seat_can.h"
+#include "generated/seat_can.h"
 #include "seat_lcm_seat_damper_cmd.h"
 #include "seat_lcm_seat_ecu_counters.h"
 #include "seat_lcm_seat_ecu_status.h"
