@@ -7,10 +7,13 @@
 ///   - seat_ecu_on_frame() for every received CAN frame (any ID; foreign IDs are ignored),
 ///   - seat_ecu_tick() every 1 ms (from a hardware timer, or in lockstep once per sensor sample).
 ///
-/// Each tick: take the newest valid deflection sample, derive the rate ec with the filtered differentiator
-/// (seat_ecu_diff_*), run the fuzzy step `fuzzy_c_semi_q4(e, ec)` in NORMAL (the fixed failsafe value
-/// otherwise), call hal.damper_set(), send SEAT_DAMPER_CMD; every `status_period_ticks` also send
-/// SEAT_ECU_STATUS and SEAT_ECU_COUNTERS; kick the watchdog.
+/// Per valid sensor sample (on_frame): E2E and plausibility checks, then one step of the filtered
+/// differentiator (seat_ecu_diff_*) that derives the rate ec from the deflection-only samples. The sensor's
+/// SampleSeq is the differentiator's time base (one step per sample, re-synchronised across gaps), so the
+/// rate is right even when ticks and samples are not aligned (realtime mode).
+/// Each tick: state machine, then the fuzzy step `fuzzy_c_semi_q4(e, ec)` on the newest valid sample in
+/// NORMAL (the fixed failsafe value otherwise), hal.damper_set(), SEAT_DAMPER_CMD; every
+/// `status_period_ticks` also SEAT_ECU_STATUS and SEAT_ECU_COUNTERS; finally the watchdog kick.
 ///
 /// Determinism: outputs depend only on the sequence of on_frame/tick calls (and on now_us only for the
 /// overrun counter). All decisions count ticks, never wall-clock time, so a lockstep platform without a
@@ -152,7 +155,7 @@ typedef struct seat_ecu_counters {
   uint32_t counter_errors;      ///< repeated + jumping + invalid alive counters
   uint32_t repeated_counters;   ///< of counter_errors: repeated
   uint32_t jumped_counters;     ///< of counter_errors: jumped (> max_counter_delta)
-  uint32_t lost_frames;         ///< frames missing inside accepted counter steps (delta − 1)
+  uint32_t lost_frames;         ///< SampleSeq gaps between consecutive valid samples (lost or rejected)
   uint32_t implausible_samples; ///< samples beyond ±defl_limit_um
   uint32_t sensor_timeouts;     ///< entries into FAILSAFE by timeout
   uint32_t tick_overruns;       ///< late or over-long ticks
@@ -197,8 +200,8 @@ typedef struct seat_ecu {
 int seat_ecu_init(seat_ecu_t *ecu, const seat_ecu_hal_t *hal, const seat_ecu_config_t *cfg);
 
 /// Handles one received frame. SEAT_SENSOR frames are E2E-checked (length, CRC, alive counter) and
-/// plausibility-checked; rejects are counted and discarded. Other IDs are counted as ignored. Never calls
-/// the HAL. Cost: one CRC over 9 bytes.
+/// plausibility-checked; rejects are counted and discarded; a valid sample steps the differentiator.
+/// Other IDs are counted as ignored. Never calls the HAL. Cost: one CRC over 9 bytes + one filter step.
 void seat_ecu_on_frame(seat_ecu_t *ecu, const seat_can_frame_t *frame);
 
 /// The 1 ms step: state machine, differentiator, fuzzy step, damper_set, SEAT_DAMPER_CMD, 10 Hz status,
