@@ -1,0 +1,42 @@
+# Emulator images for qemu-system-arm -M mps2-an386 (Cortex-M4), built by the cortex-m4 preset.
+# The host ctests in tests/target run them (see tests/target/README.md):
+#   seat_emu_fuzzy.elf  test image 1: fuzzy_core over a host-generated vector file
+#   seat_emu_app.elf    test image 2: seat_ecu_app through a scripted frame sequence
+#   seat_emu_bench.elf  tools/bench target: instruction counts (icount + SysTick, see icount.c)
+add_library(seat_emu_rt STATIC startup.c semihost.c icount.c)
+target_include_directories(seat_emu_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(seat_emu_rt PRIVATE seat_fw_flags)
+
+set(_ld ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
+function(seat_emu_image name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE seat_emu_rt seat_fw_flags)
+  # startup.c must be linked whole (vector table, Reset_Handler): it is referenced via ENTRY only.
+  target_link_options(${name} PRIVATE -T${_ld} -Wl,--undefined=Reset_Handler
+    -Wl,-Map=$<TARGET_FILE_DIR:${name}>/${name}.map)
+  set_target_properties(${name} PROPERTIES LINK_DEPENDS ${_ld})
+endfunction()
+
+if(TARGET fuzzy_core)
+  seat_emu_image(seat_emu_fuzzy emu_fuzzy_main.c)
+  target_link_libraries(seat_emu_fuzzy PRIVATE fuzzy_core)
+else()
+  message(STATUS "port/mps2_an386: fuzzy_core not there yet - seat_emu_fuzzy skipped")
+endif()
+
+if(TARGET seat_ecu_app)
+  seat_emu_image(seat_emu_app emu_app_main.c app_script.c)
+  target_link_libraries(seat_emu_app PRIVATE seat_ecu_app)
+else()
+  message(STATUS "port/mps2_an386: seat_ecu_app not there yet - seat_emu_app skipped")
+endif()
+
+seat_emu_image(seat_emu_bench emu_bench_main.c $<$<TARGET_EXISTS:seat_ecu_app>:app_script.c>)
+if(TARGET seat_ecu_app)
+  target_link_libraries(seat_emu_bench PRIVATE seat_ecu_app)
+  target_compile_definitions(seat_emu_bench PRIVATE SEAT_EMU_HAVE_APP=1)
+endif()
+if(TARGET fuzzy_core)
+  target_link_libraries(seat_emu_bench PRIVATE fuzzy_core)
+  target_compile_definitions(seat_emu_bench PRIVATE SEAT_EMU_HAVE_FUZZY=1)
+endif()

@@ -1,0 +1,50 @@
+/// @file startup.c
+/// Project-owned start-up for the MPS2-AN386 emulator images (Cortex-M4 under qemu-system-arm).
+///
+/// Vector table at 0x00000000 (the board's code memory; qemu loads the ELF there and takes SP and PC from
+/// its first two words), Reset_Handler copies .data, zeroes .bss, calls main() and ends the emulation with
+/// main's return value as qemu's exit status (semihosting SYS_EXIT_EXTENDED). Newlib's rdimon start-up is
+/// not used (facts §8: it jumped astray after SYS_HEAPINFO on this board). Any fault ends the emulation
+/// with status 125 so that a crashing test image fails instead of hanging.
+#include <stdint.h>
+
+#include "semihost.h"
+
+int main(void);
+void Reset_Handler(void);
+void Fault_Handler(void);
+
+/* Linker-script symbols (mps2_an386.ld). */
+extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+
+/// Status qemu returns when the image faulted (any exception other than reset).
+#define EMU_FAULT_STATUS 125
+
+__attribute__((used, section(".isr_vector")))
+static void (*const vector_table[16])(void) = {
+    (void (*)(void))(uintptr_t)&_estack, /* initial main stack pointer */
+    Reset_Handler,
+    Fault_Handler, /* NMI */
+    Fault_Handler, /* HardFault */
+    Fault_Handler, /* MemManage */
+    Fault_Handler, /* BusFault */
+    Fault_Handler, /* UsageFault */
+    0, 0, 0, 0,
+    Fault_Handler, /* SVCall */
+    Fault_Handler, /* DebugMonitor */
+    0,
+    Fault_Handler, /* PendSV */
+    Fault_Handler, /* SysTick: never enabled as an interrupt here */
+};
+
+__attribute__((noreturn)) void Reset_Handler(void) {
+  const uint32_t *src = &_sidata;
+  for (uint32_t *dst = &_sdata; dst < &_edata;) { *dst++ = *src++; }
+  for (uint32_t *dst = &_sbss; dst < &_ebss;) { *dst++ = 0u; }
+  sh_exit(main());
+}
+
+__attribute__((noreturn)) void Fault_Handler(void) {
+  sh_puts("mps2_an386: fault exception, stopping\n");
+  sh_exit(EMU_FAULT_STATUS);
+}
