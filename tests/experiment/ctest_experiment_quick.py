@@ -1,0 +1,56 @@
+"""./tools/experiment --quick on this build: report files, numbers equal to independent single runs."""
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import json
+import re
+
+import pytest
+from exp_common import BUILD, read_csv_rows, single_run, tool
+
+
+@pytest.fixture(scope="module")
+def exp(tmp_path_factory):
+    d = tmp_path_factory.mktemp("exp")
+    p = tool("experiment", "--quick", "--build-dir", BUILD, "-o", d / "out", "--workers", 2, "--no-progress",
+             timeout=400)
+    assert p.returncode == 0, p.stdout + p.stderr
+    return d / "out"
+
+
+def test_files(exp):
+    for f in ("index.html", "summary.json", "comparison.md", "runs/ps/plant.csv", "runs/sas_qzss/plant.csv",
+              "runs/sas_float/plant.csv", "sweeps/fig10_mass.csv", "sweeps/fig10_speed.parquet"):
+        assert (exp / f).exists(), f
+    html = (exp / "index.html").read_text()
+    assert len(re.findall(r'src="data:image/png;base64,[A-Za-z0-9+/=]{1000,}"', html)) >= 5
+
+
+def test_paper_point_matches_single_run(exp, tmp_path):
+    s = json.loads((exp / "summary.json").read_text())
+    ref = single_run(tmp_path, "--seat", "ps", "--duration", 20, "--seed", 1)
+    assert s["paper_point"]["ps"]["a_w_mps2"] == pytest.approx(ref["a_w"], rel=1e-12)
+    ref = single_run(tmp_path, "--seat", "sas_qzss", "--controller", "float", "--duration", 20, "--seed", 1)
+    assert s["paper_point"]["sas_qzss_float"]["a_w_mps2"] == pytest.approx(ref["a_w"], rel=1e-12)
+    # reductions are 100 (ps - x) / ps of the tabulated a_w
+    ps = s["paper_point"]["ps"]["a_w_mps2"]
+    for seat in ("sas", "ps_qzss", "sas_qzss"):
+        x = s["paper_point"][seat]["a_w_mps2"]
+        assert s["a_w_reduction_pct"][seat] == pytest.approx(100 * (ps - x) / ps)
+
+
+def test_comparison_has_paper_values(exp):
+    md = (exp / "comparison.md").read_text()
+    for v in ("38.5 %", "69.6 %", "75.7 %", "0.529", "0.351", "0.194", "0.136", "3.698"):
+        assert v in md, v
+    assert "explained by" in md
+
+
+def test_sweeps_complete(exp):
+    for name, key in (("fig10_mass", "driver_mass"), ("fig10_speed", "speed")):
+        rows = read_csv_rows(exp / "sweeps" / f"{name}.csv")
+        assert len(rows) == 12 and all(r["status"] == "ok" for r in rows), [r["error"] for r in rows]
+        assert {r["seat"] for r in rows} == {"ps", "sas", "ps_qzss", "sas_qzss"}
+        assert len({r[key] for r in rows}) == 3
