@@ -1,0 +1,28 @@
+# Fuzzy controller tests (owner: FUZZY). GoogleTest suites Fuzzy* (ctest -R Fuzzy), the generated-file
+# freshness check, the seat_fuzzy_eval CLI check. fuzzygen's own tests are pytest: tests/fuzzy/test_fuzzygen.py.
+find_program(FUZZYLITE_CLI fuzzylite REQUIRED)
+
+add_executable(fuzzy_tests
+  test_fuzzy_membership.cpp test_fuzzy_rules.cpp test_fuzzy_accuracy.cpp test_fuzzy_sweep.cpp
+  test_fuzzy_oracle.cpp)
+target_link_libraries(fuzzy_tests PRIVATE fuzzy_core fuzzy_ref GTest::gtest_main)
+target_compile_definitions(fuzzy_tests PRIVATE
+  FUZZY_FCL_PATH="${PROJECT_SOURCE_DIR}/firmware/config/seat_fuzzy.fcl"
+  FUZZY_FLL_PATH="${PROJECT_SOURCE_DIR}/firmware/config/seat_fuzzy.fll"
+  FUZZYLITE_CLI="${FUZZYLITE_CLI}")
+if(SEAT_SANITIZE)
+  # the sanitizer build is ~10x slower: a coarser (still dense, coprime) stride for the int16 sweep
+  target_compile_definitions(fuzzy_tests PRIVATE FUZZY_SWEEP_STRIDE=241)
+endif()
+gtest_discover_tests(fuzzy_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS fuzzy)
+
+# Generated tables / exports must match the FCL (tools/fuzzygen --check exits 1 when stale).
+add_test(NAME fuzzygen_tables_fresh
+         COMMAND ${SEAT_PYTHON} ${PROJECT_SOURCE_DIR}/tools/fuzzygen --check
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(fuzzygen_tables_fresh PROPERTIES LABELS fuzzy)
+
+# The user-facing tool: I/O format, clamping, malformed lines, --grid, --reference.
+add_test(NAME seat_fuzzy_eval_cli
+         COMMAND ${SEAT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_seat_fuzzy_eval.py $<TARGET_FILE:seat_fuzzy_eval>)
+set_tests_properties(seat_fuzzy_eval_cli PROPERTIES LABELS fuzzy TIMEOUT 120)
