@@ -1,0 +1,513 @@
+"""Log readers: the plant's CSV (validated, streamed), LCM eventlogs and candump ``-L`` logs.
+
+Every reader raises :class:`LogError` for bad input, with a message naming the file, the line (where
+there is one) and the problem; the CLI prints it as one line and exits 2.
+
+Plant CSV (contract with the plant, ``plant_sim/``): a header row with at least the columns
+:data:`PLANT_COLUMNS`, 1 kHz, optional ``#`` comment lines before the header, optional side file
+``<out>.meta.json``.  Large files are read in chunks with ``pyarrow.csv.open_csv`` (bounded memory).
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+from collections import defaultdict
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "LogError", "PLANT_COLUMNS", "PlantLog", "sniff_format", "plant_csv_header", "iter_plant_csv",
+    "read_plant_csv", "read_meta", "read_lcm_log", "LcmLog", "load_lcm_types", "plant_columns_from_lcm",
+    "read_candump", "CanLog", "DEFAULT_DBC", "REPO_ROOT", "LCM_PYTHON_DIR", "PLANT_STATE_CHANNEL",
+]
+
+#: Columns the plant writes (exact names; the plant may add more).
+PLANT_COLUMNS = ("t_s", "seat_acc_mps2", "cab_floor_acc_mps2", "seat_defl_m", "seat_rate_mps",
+                 "c_semi_Nspm", "drum_contact_force_N", "road_left_m", "road_right_m")
+
+#: Repository root (the package is installed editable from ``analysis/src``).
+REPO_ROOT = Path(__file__).resolve().parents[3]
+#: The project's CAN database (owner: APP engineer).
+DEFAULT_DBC = REPO_ROOT / "firmware" / "protocol" / "seat_ecu.dbc"
+#: Where tools/protogen puts the lcm-gen Python package ``seat_lcm`` (owner: APP engineer).
+LCM_PYTHON_DIR = REPO_ROOT / "firmware" / "protocol" / "generated" / "lcm" / "python"
+#: Channel on which the plant publishes ``seat_lcm.plant_state`` (firmware/protocol/seat_plant.lcm).
+PLANT_STATE_CHANNEL = "SEAT_PLANT_STATE"
+
+#: Allowed relative deviation of each time step from the nominal one.
+DT_REL_TOL = 0.01
+#: Rows per chunk when streaming a CSV (bytes per pyarrow block; ~ 100 k rows of 9 columns).
+_BLOCK_BYTES = 8 << 20
+
+_LCM_SYNC = b"\xed\xa1\xda\x01"
+
+
+class LogError(ValueError):
+    """Bad input log.  ``str(err)`` is one line: ``FILE[:LINE]: problem``."""
+
+    def __init__(self, path, problem: str, line: int | None = None):
+        self.path, self.line, self.problem = str(path), line, problem
+        where = f"{self.path}:{line}" if line is not None else self.path
+        super().__init__(f"{where}: {problem}")
+
+
+def _open_check(path) -> Path:
+    p = Path(path)
+    if not p.exists():
+        raise LogError(p, "no such file")
+    if p.is_dir():
+        raise LogError(p, "is a directory, expected a log file")
+    if not os.access(p, os.R_OK):
+        raise LogError(p, "not readable")
+    return p
+
+
+def sniff_format(path) -> str:
+    """Guess a log's format from its content: ``"lcm"``, ``"candump"`` or ``"plant_csv"``."""
+    p = _open_check(path)
+    with open(p, "rb") as fh:
+        head = fh.read(4096)
+    if not head:
+        raise LogError(p, "empty file")
+    if head.startswith(_LCM_SYNC):
+        return "lcm"
+    first = next((ln for ln in head.splitlines() if ln.strip()), b"")
+    if first.lstrip().startswith(b"("):
+        return "candump"
+    return "plant_csv"
+
+
+# ----------------------------------------------------------------------------------------------- plant CSV
+def plant_csv_header(path) -> tuple[list[str], int, list[str]]:
+    """Read the header of a plant CSV.
+
+    Returns
+    -------
+    names : list of str
+        Column names of the header row.
+    header_line : int
+        1-based line number of the header row.
+    comments : list of str
+        The leading ``#`` comment lines (without the ``#``).
+    """
+    p = _open_check(path)
+    comments: list[str] = []
+    with open(p, "r", encoding="utf-8", errors="replace", newline="") as fh:
+        lineno = 0
+        for line in fh:
+            lineno += 1
+            if line.startswith("#"):
+                comments.append(line[1:].strip())
+                continue
+            if not line.strip():
+                raise LogError(p, "blank line before the header row", lineno)
+            names = [c.strip() for c in next(csv.reader([line]))]
+            dup = sorted({n for n in names if names.count(n) > 1})
+            if dup:
+                raise LogError(p, f"duplicate column(s) {', '.join(dup)} in the header", lineno)
+            return names, lineno, comments
+    raise LogError(p, "empty file (no header row)" if lineno == len(comments) == 0 else "no header row")
+
+
+def _locate_bad_line(p: Path, names: list[str], header_line: int, want: list[str]) -> LogError:
+    """Slow path after a parse error: find the first line that is wrong, for a precise message."""
+    idx = {c: names.index(c) for c in want}
+    with open(p, "r", encoding="utf-8", errors="replace", newline="") as fh:
+        for lineno, line in enumerate(fh, 1):
+            if lineno <= header_line or not line.strip():
+                continue
+            fields = next(csv.reader([line]))
+            if len(fields) != len(names):
+                return LogError(p, f"{len(fields)} fields, the header has {len(names)}", lineno)
+            for c, i in idx.items():
+                try:
+                    float(fields[i])
+                except ValueError:
+                    return LogError(p, f"column {c}: {fields[i].strip()!r} is not a number", lineno)
+    return LogError(p, "unreadable CSV")
+
+
+def iter_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL,
+                   block_bytes: int = _BLOCK_BYTES) -> Iterator[tuple[float, dict[str, np.ndarray]]]:
+    """Stream a plant CSV in validated chunks.
+
+    Parameters
+    ----------
+    path : path-like
+    columns : sequence of str, optional
+        Columns to return (default :data:`PLANT_COLUMNS`); ``t_s`` is always read.  All of
+        :data:`PLANT_COLUMNS` must be present in the header regardless.
+    rel_tol : float
+        Allowed relative deviation of each time step from the nominal one (robust mean step of the first chunk).
+
+    Yields
+    ------
+    (fs_hz, chunk)
+        Nominal sample rate in Hz and a dict ``column -> float64 array`` for consecutive rows.
+
+    Raises
+    ------
+    LogError
+        Missing columns, non-numeric / NaN / infinite values, non-increasing time, non-uniform sampling,
+        fewer than 2 data rows — naming the file and line.
+    """
+    import pyarrow as pa
+    import pyarrow.csv as pacsv
+
+    p = _open_check(path)
+    names, header_line, _ = plant_csv_header(p)
+    missing = [c for c in PLANT_COLUMNS if c not in names]
+    if missing:
+        raise LogError(p, f"missing column(s) {', '.join(missing)} (required: {','.join(PLANT_COLUMNS)})",
+                       header_line)
+    want = list(dict.fromkeys(["t_s", *(columns or PLANT_COLUMNS)]))
+    unknown = [c for c in want if c not in names]
+    if unknown:
+        raise LogError(p, f"no column(s) {', '.join(unknown)} in the header", header_line)
+
+    try:
+        reader = pacsv.open_csv(
+            p,
+            read_options=pacsv.ReadOptions(skip_rows=header_line - 1, block_size=block_bytes),
+            convert_options=pacsv.ConvertOptions(column_types={c: pa.float64() for c in want},
+                                                 include_columns=want, strings_can_be_null=False),
+        )
+    except pa.ArrowInvalid as e:
+        if "Empty CSV file" in str(e):
+            raise LogError(p, "no data rows after the header", header_line) from None
+        raise _locate_bad_line(p, names, header_line, want) from None
+
+    row0 = 0                 # rows yielded so far
+    t_prev = None
+    dt_nom = None
+    fs = None
+    pending = None           # first chunk(s) held back until the nominal step is known
+    try:
+        for batch in reader:
+            chunk = {c: batch.column(c).to_numpy(zero_copy_only=False).astype(np.float64, copy=False)
+                     for c in want}
+            n = len(chunk["t_s"])
+            if n == 0:
+                continue
+            for c in want:
+                bad = ~np.isfinite(chunk[c])
+                if bad.any():
+                    i = int(np.flatnonzero(bad)[0])
+                    raise LogError(p, f"column {c} is {chunk[c][i]!r} (must be a finite number)",
+                                   header_line + 1 + row0 + i)
+            t = chunk["t_s"]
+            tt = t if t_prev is None else np.concatenate([[t_prev], t])
+            dt = np.diff(tt)
+            off = 0 if t_prev is None else 1        # dt[k] ends at row (row0 + k + 1 - off)
+            nonmono = np.flatnonzero(dt <= 0)
+            if nonmono.size:
+                k = int(nonmono[0])
+                raise LogError(p, f"time t_s={tt[k + 1]!r} does not increase (previous {tt[k]!r})",
+                               header_line + 1 + row0 + k + 1 - off)
+            if dt_nom is None:
+                if dt.size == 0:      # a one-row first batch: wait for more
+                    pending = chunk if pending is None else {c: np.concatenate([pending[c], chunk[c]])
+                                                             for c in want}
+                    t_prev = float(t[-1])
+                    row0 += n
+                    continue
+                med = float(np.median(dt))         # robust to outliers (they fail the check below) ...
+                near = dt[np.abs(dt - med) <= rel_tol * med]
+                dt_nom = float(np.mean(near))      # ... and the mean of the rest is exact under jitter
+                fs = 1.0 / dt_nom
+            dev = np.abs(dt - dt_nom) > rel_tol * dt_nom
+            if dev.any():
+                k = int(np.flatnonzero(dev)[0])
+                raise LogError(
+                    p, f"non-uniform sampling: step {dt[k]:.9g} s, nominal {dt_nom:.9g} s "
+                       f"(allowed +-{rel_tol:.0%})", header_line + 1 + row0 + k + 1 - off)
+            t_prev = float(t[-1])
+            row0 += n
+            if pending is not None:
+                chunk = {c: np.concatenate([pending[c], chunk[c]]) for c in want}
+                pending = None
+            yield fs, chunk
+    except pa.ArrowInvalid:
+        raise _locate_bad_line(p, names, header_line, want) from None
+    if row0 == 0:
+        raise LogError(p, "no data rows after the header", header_line)
+    if row0 < 2:
+        raise LogError(p, f"{row0} data row; at least 2 are needed", header_line)
+
+
+class PlantLog(dict):
+    """A plant log: ``column -> numpy array`` plus ``fs_hz``, ``path`` and ``meta`` attributes."""
+
+    fs_hz: float
+    path: str
+    meta: dict
+
+
+def read_meta(path) -> dict:
+    """The run's side file ``<out>.meta.json`` (or ``<stem>.meta.json``) plus ``#`` comment lines, if any."""
+    p = Path(path)
+    meta: dict = {}
+    for side in (Path(str(p) + ".meta.json"), p.with_suffix(".meta.json")):
+        if side.is_file():
+            try:
+                meta.update(json.loads(side.read_text()))
+            except (OSError, ValueError) as e:
+                raise LogError(side, f"unreadable meta file: {e}") from None
+            break
+    return meta
+
+
+def read_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL) -> PlantLog:
+    """Read and validate a whole plant CSV.
+
+    Returns
+    -------
+    PlantLog
+        dict ``column -> float64 array`` (the columns :data:`PLANT_COLUMNS` by default), with attributes
+        ``fs_hz`` (nominal sample rate, Hz), ``path`` and ``meta`` (side file / comment lines).
+    """
+    parts = defaultdict(list)
+    fs = math.nan
+    for fs, chunk in iter_plant_csv(path, columns, rel_tol):
+        for c, v in chunk.items():
+            parts[c].append(v)
+    out = PlantLog({c: np.concatenate(v) for c, v in parts.items()})
+    out.fs_hz, out.path = fs, str(path)
+    out.meta = read_meta(path)
+    _, _, comments = plant_csv_header(path)
+    if comments:
+        out.meta.setdefault("comments", comments)
+    return out
+
+
+# ----------------------------------------------------------------------------------------------- LCM
+class LcmLog(dict):
+    """An LCM eventlog: ``channel -> dict`` with ``log_utime_us`` (int64 array), ``type`` (str) and one
+    numpy array per decoded scalar field (list fields as object arrays).  Attribute ``undecoded``:
+    ``channel -> count`` of events whose type fingerprint is unknown."""
+
+    undecoded: dict
+    path: str
+
+
+def load_lcm_types(modules=None) -> list[type]:
+    """LCM message classes to decode with.
+
+    Parameters
+    ----------
+    modules : iterable of module or class, optional
+        Generated LCM Python modules/packages or classes.  Default: the project's generated types if
+        importable: package ``seat_lcm`` in :data:`LCM_PYTHON_DIR` (generated by ``tools/protogen`` with
+        lcm-gen from ``firmware/protocol/*.lcm``).
+    """
+    import importlib
+    import inspect
+    import sys
+
+    found: list[type] = []
+    if modules is None:
+        modules = []
+        if (LCM_PYTHON_DIR / "seat_lcm" / "__init__.py").is_file():
+            if str(LCM_PYTHON_DIR) not in sys.path:
+                sys.path.append(str(LCM_PYTHON_DIR))
+            modules.append(importlib.import_module("seat_lcm"))
+    for m in modules:
+        if inspect.isclass(m):
+            found.append(m)
+            continue
+        for _, obj in inspect.getmembers(m, inspect.isclass):
+            if hasattr(obj, "_get_packed_fingerprint") and hasattr(obj, "decode"):
+                found.append(obj)
+    return found
+
+
+def read_lcm_log(path, types=None) -> LcmLog:
+    """Read an LCM eventlog with ``lcm.EventLog`` and decode each event by its type fingerprint.
+
+    Parameters
+    ----------
+    path : path-like
+    types : list of LCM classes / modules, optional
+        See :func:`load_lcm_types` (default: the project's generated types).
+    """
+    import lcm
+
+    p = _open_check(path)
+    with open(p, "rb") as fh:
+        head = fh.read(4)
+    if head != _LCM_SYNC:
+        raise LogError(p, "not an LCM eventlog (no 0xEDA1DA01 sync word at the start)")
+    classes = load_lcm_types(types)
+    by_fp = {c._get_packed_fingerprint(): c for c in classes}
+    rows: dict[str, dict[str, list]] = {}
+    undecoded: dict[str, int] = defaultdict(int)
+    try:
+        log = lcm.EventLog(str(p), "r")
+    except (OSError, ValueError) as e:
+        raise LogError(p, f"cannot open LCM eventlog: {e}") from None
+    n = 0
+    consumed = 0             # bytes of whole events read: lcm.EventLog silently stops at a torn tail
+    try:
+        for ev in log:
+            n += 1
+            consumed += 28 + len(ev.channel.encode()) + len(ev.data)
+            cls = by_fp.get(bytes(ev.data[:8]))
+            if cls is None:
+                undecoded[ev.channel] += 1
+                continue
+            try:
+                msg = cls.decode(ev.data)
+            except Exception as e:  # noqa: BLE001 - lcm raises ValueError/struct.error on truncated data
+                raise LogError(p, f"event {ev.eventnum} on {ev.channel}: cannot decode as {cls.__name__}: {e}")
+            ch = rows.setdefault(ev.channel, {"log_utime_us": [], "type": cls.__name__})
+            if ch["type"] != cls.__name__:
+                raise LogError(p, f"channel {ev.channel} carries both {ch['type']} and {cls.__name__}")
+            ch["log_utime_us"].append(ev.timestamp)
+            for f in cls.__slots__:
+                ch.setdefault(f, []).append(getattr(msg, f))
+    except LogError:
+        raise
+    except Exception as e:  # noqa: BLE001 - truncated/corrupt log
+        raise LogError(p, f"corrupt LCM eventlog after {n} events: {e}") from None
+    finally:
+        log.close()
+    if n == 0:
+        raise LogError(p, "LCM eventlog has no events")
+    size = p.stat().st_size
+    if consumed != size:
+        raise LogError(p, f"truncated or corrupt LCM eventlog: {size - consumed} bytes after event {n - 1} "
+                          f"(byte {consumed}) are not a whole event")
+    out = LcmLog()
+    for chname, ch in rows.items():
+        d = {"type": ch.pop("type"), "log_utime_us": np.asarray(ch.pop("log_utime_us"), dtype=np.int64)}
+        for f, v in ch.items():
+            try:
+                arr = np.asarray(v, dtype=float)
+                d[f] = arr                       # fixed-size LCM arrays: 2-D
+            except (TypeError, ValueError):
+                d[f] = np.asarray(v, dtype=object)
+        out[chname] = d
+    out.undecoded, out.path = dict(undecoded), str(p)
+    return out
+
+
+def plant_columns_from_lcm(log: LcmLog, rel_tol: float = DT_REL_TOL) -> PlantLog:
+    """The plant-state channel of an LCM log as plant columns (the channel whose type has
+    ``seat_acc_mps2``); time from its ``t_s`` field, else the log timestamps."""
+    chans = [c for c, d in log.items() if "seat_acc_mps2" in d]
+    if PLANT_STATE_CHANNEL in chans:
+        chans = [PLANT_STATE_CHANNEL]
+    if not chans:
+        raise LogError(log.path, "no channel with a seat_acc_mps2 field (plant state) in this LCM log")
+    if len(chans) > 1:
+        raise LogError(log.path, f"several plant-state channels: {', '.join(sorted(chans))}")
+    d = log[chans[0]]
+    t = d["t_s"] if "t_s" in d else d["log_utime_us"] * 1e-6
+    out = PlantLog({k: v for k, v in d.items()
+                    if isinstance(v, np.ndarray) and v.dtype != object and v.ndim == 1})
+    out["t_s"] = np.asarray(t, dtype=float)
+    if out["t_s"].size < 2:
+        raise LogError(log.path, f"channel {chans[0]}: fewer than 2 samples")
+    dt = np.diff(out["t_s"])
+    if np.any(dt <= 0):
+        raise LogError(log.path, f"channel {chans[0]}: time does not increase at sample "
+                                 f"{int(np.flatnonzero(dt <= 0)[0]) + 1}")
+    dt_nom = float(np.median(dt))
+    dev = np.abs(dt - dt_nom) > rel_tol * dt_nom
+    if dev.any():
+        raise LogError(log.path, f"channel {chans[0]}: non-uniform sampling at sample "
+                                 f"{int(np.flatnonzero(dev)[0]) + 1} (step {dt[dev][0]:.9g} s, "
+                                 f"nominal {dt_nom:.9g} s)")
+    out.fs_hz, out.path, out.meta = 1.0 / dt_nom, log.path, {"lcm_channel": chans[0]}
+    return out
+
+
+# ----------------------------------------------------------------------------------------------- candump
+class CanLog(dict):
+    """A decoded candump log: ``message name -> dict`` with ``t_s`` (float array) and one float array per
+    signal.  Attributes: ``unknown_ids`` (``id -> count`` of frames not in the DBC), ``n_frames``."""
+
+    unknown_ids: dict
+    n_frames: int
+    path: str
+
+
+class _LineCounter(io.TextIOBase):
+    """Text file wrapper that counts the lines handed out (for error messages)."""
+
+    def __init__(self, fh):
+        self._fh, self.lineno = fh, 0
+
+    def __iter__(self):
+        for line in self._fh:
+            self.lineno += 1
+            yield line
+
+    def close(self):
+        self._fh.close()
+
+
+def read_candump(path, dbc=None) -> CanLog:
+    """Read a candump ``-L`` log (python-can ``CanutilsLogReader``) and decode it with cantools.
+
+    Parameters
+    ----------
+    path : path-like
+        Lines like ``(1699999999.123456) vcan0 123#DEADBEEF``.
+    dbc : path-like or cantools Database, optional
+        Default: the project's ``firmware/protocol/seat_ecu.dbc``.
+    """
+    import can
+    import cantools
+
+    p = _open_check(path)
+    if dbc is None or isinstance(dbc, (str, os.PathLike)):
+        dbc_path = Path(dbc) if dbc is not None else DEFAULT_DBC
+        if not dbc_path.is_file():
+            raise LogError(dbc_path, "DBC file not found")
+        try:
+            db = cantools.database.load_file(str(dbc_path))
+        except Exception as e:  # noqa: BLE001 - cantools raises several parse error types
+            raise LogError(dbc_path, f"cannot load DBC: {e}") from None
+    else:
+        db = dbc
+    rows: dict[str, dict[str, list]] = {}
+    unknown: dict[int, int] = defaultdict(int)
+    n = 0
+    with open(p, "r", encoding="utf-8", errors="replace") as fh:
+        counter = _LineCounter(fh)
+        reader = can.io.CanutilsLogReader(counter)
+        it = iter(reader)
+        while True:
+            try:
+                msg = next(it)
+            except StopIteration:
+                break
+            except (ValueError, IndexError) as e:
+                raise LogError(p, f"not a candump -L line ({e})", counter.lineno) from None
+            n += 1
+            if msg.is_error_frame or msg.is_remote_frame:
+                continue
+            try:
+                m = db.get_message_by_frame_id(msg.arbitration_id)
+            except KeyError:
+                unknown[msg.arbitration_id] += 1
+                continue
+            try:
+                sig = m.decode(bytes(msg.data), decode_choices=False, scaling=True)
+            except Exception as e:  # noqa: BLE001 - cantools DecodeError and friends
+                raise LogError(p, f"frame 0x{msg.arbitration_id:X} ({m.name}): {e}", counter.lineno) from None
+            r = rows.setdefault(m.name, {"t_s": []})
+            r["t_s"].append(msg.timestamp)
+            for k, v in sig.items():
+                r.setdefault(k, []).append(float(v))
+    if n == 0:
+        raise LogError(p, "no CAN frames in the log")
+    out = CanLog({name: {k: np.asarray(v, dtype=float) for k, v in r.items()} for name, r in rows.items()})
+    out.unknown_ids, out.n_frames, out.path = dict(unknown), n, str(p)
+    return out

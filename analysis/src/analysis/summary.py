@@ -1,0 +1,192 @@
+"""One-pass summary of a log: all ride-comfort metrics in bounded memory.
+
+:func:`summarize` takes a plant CSV (streamed chunk by chunk) or an LCM eventlog carrying the plant state,
+and returns a :class:`Summary`.  The metrics are those of :mod:`analysis.iso2631` and
+:mod:`analysis.spectral`, fed through their streaming accumulators, so a 1-hour 1 kHz log costs one
+chunk of memory, not the whole record.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from analysis import iso2631, logs, spectral
+
+__all__ = ["Summary", "summarize", "summarize_columns", "label_for", "PSD_BAND_HZ"]
+
+#: The paper's low-frequency band of interest (Fig. 9, Tab. 7), Hz.
+PSD_BAND_HZ = (0.5, 4.0)
+
+
+@dataclass
+class Summary:
+    """Ride-comfort metrics of one log (seat acceleration, and the cab floor for the SEAT factor).
+
+    Units are in the field names: ``_mps2`` m/s^2, ``_mps175`` m/s^1.75, ``_m2ps3`` (m/s^2)^2/Hz.
+    """
+
+    label: str
+    path: str
+    fs_hz: float
+    duration_s: float
+    n_samples: int
+    weighting: str
+    a_w_mps2: float            # ISO 2631-1 overall weighted RMS (Wk by default)
+    rms_mps2: float            # unweighted RMS: the paper's Eq. (17) as printed
+    vdv_mps175: float
+    mtvv_mps2: float
+    crest_factor: float
+    psd_peak_hz: float         # max of the seat-acceleration PSD in PSD_BAND_HZ
+    psd_peak_m2ps3: float
+    psd_resolution_hz: float
+    comfort: str               # ISO 2631-1 Annex C wording
+    exposure_hours: float
+    a8_mps2: float             # EU 2002/44/EC A(8) for `exposure_hours` of this vibration
+    a8_status: str
+    floor_a_w_mps2: float
+    seat_factor: float         # ISO 10326-1 SEAT = a_w(seat) / a_w(floor)
+    notes: list = field(default_factory=list)
+    # kept only when asked (report): not part of the JSON summary
+    psd_f_hz: np.ndarray | None = field(default=None, repr=False)
+    psd_pxx: np.ndarray | None = field(default=None, repr=False)
+    t_s: np.ndarray | None = field(default=None, repr=False)
+    seat_acc_mps2: np.ndarray | None = field(default=None, repr=False)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict of the scalar metrics."""
+        d = asdict(self)
+        for k in ("psd_f_hz", "psd_pxx", "t_s", "seat_acc_mps2"):
+            d.pop(k)
+        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}
+
+
+def label_for(path, meta: dict | None = None) -> str:
+    """A short label for a log: the seat configuration from its meta data if any, else the file stem."""
+    meta = meta or {}
+    for key in ("label", "seat"):
+        v = meta.get(key) if isinstance(meta.get(key), str) else None
+        if v:
+            ctl = meta.get("controller")
+            return f"{v} ({ctl})" if isinstance(ctl, str) and key == "seat" and v.startswith("sas") else v
+    return Path(path).stem
+
+
+class _Summariser:
+    def __init__(self, fs_hz: float, weighting: str, resolution_hz: float, keep_series: bool):
+        self.fs_hz = fs_hz
+        self.weighting = weighting
+        self.seat = iso2631.WeightedStats(fs_hz, weighting)
+        self.floor = iso2631.WeightedStats(fs_hz, weighting)
+        self.welch = spectral.WelchAccumulator(fs_hz, resolution_hz)
+        self.keep_series = keep_series
+        self.t_parts: list[np.ndarray] = []
+        self.a_parts: list[np.ndarray] = []
+        self.t0 = None
+        self.t1 = None
+
+    def feed(self, chunk: dict) -> None:
+        seat = chunk["seat_acc_mps2"]
+        self.seat.feed(seat)
+        self.floor.feed(chunk["cab_floor_acc_mps2"])
+        self.welch.feed(seat)
+        t = chunk["t_s"]
+        if self.t0 is None:
+            self.t0 = float(t[0])
+        self.t1 = float(t[-1])
+        if self.keep_series:
+            self.t_parts.append(t.astype(np.float64))
+            self.a_parts.append(seat.astype(np.float32))
+
+    def result(self, path, label: str, hours: float, keep_psd: bool) -> Summary:
+        f, pxx = self.welch.result()
+        fp, pp = spectral.peak(f, pxx, PSD_BAND_HZ)
+        aw = self.seat.a_w
+        a8 = iso2631.daily_exposure_A8(aw, hours)
+        floor = self.floor.a_w
+        notes = []
+        if self.seat.crest_factor > 9:
+            notes.append("crest factor > 9: ISO 2631-1 asks for VDV/MTVV as the basic evaluation")
+        dur = self.seat.n / self.fs_hz
+        if aw > 0 and self.seat.mtvv / aw > 1.5:
+            notes.append("MTVV/a_w > 1.5: shocks; the basic RMS method may underestimate (ISO 2631-1 6.3.3)")
+        if aw > 0 and self.seat.vdv / (aw * dur ** 0.25) > 1.75:
+            notes.append("VDV/(a_w T^1/4) > 1.75: the basic RMS method may underestimate (ISO 2631-1 6.3.3)")
+        s = Summary(
+            label=label, path=str(path), fs_hz=self.fs_hz, duration_s=dur, n_samples=self.seat.n,
+            weighting=self.weighting, a_w_mps2=aw, rms_mps2=self.seat.rms, vdv_mps175=self.seat.vdv,
+            mtvv_mps2=self.seat.mtvv, crest_factor=self.seat.crest_factor, psd_peak_hz=fp,
+            psd_peak_m2ps3=pp, psd_resolution_hz=self.welch.fs_hz / self.welch.nperseg,
+            comfort=iso2631.comfort_reaction(aw), exposure_hours=hours, a8_mps2=a8.a8_mps2,
+            a8_status=a8.status, floor_a_w_mps2=floor,
+            seat_factor=(aw / floor) if floor > 0 else math.nan, notes=notes)
+        if keep_psd:
+            s.psd_f_hz, s.psd_pxx = f, pxx
+        if self.keep_series:
+            s.t_s = np.concatenate(self.t_parts)
+            s.seat_acc_mps2 = np.concatenate(self.a_parts)
+        return s
+
+
+def _wrap(path, fn, *a, **kw):
+    """Run fn, turning ValueError from the metric code into a LogError naming the file."""
+    try:
+        return fn(*a, **kw)
+    except logs.LogError:
+        raise
+    except ValueError as e:
+        raise logs.LogError(path, str(e)) from None
+
+
+def summarize_columns(cols: dict, fs_hz: float, path="<array>", label=None, weighting="Wk",
+                      resolution_hz=0.1, hours=8.0, keep_psd=False, keep_series=False) -> Summary:
+    """Summary of in-memory columns (``t_s``, ``seat_acc_mps2``, ``cab_floor_acc_mps2``)."""
+    def run():
+        s = _Summariser(fs_hz, weighting, resolution_hz, keep_series)
+        s.feed({k: np.asarray(cols[k], dtype=float) for k in ("t_s", "seat_acc_mps2", "cab_floor_acc_mps2")})
+        return s.result(path, label or label_for(path, getattr(cols, "meta", None)), hours, keep_psd)
+    return _wrap(path, run)
+
+
+def summarize(path, weighting: str = "Wk", resolution_hz: float = 0.1, hours: float = 8.0,
+              keep_psd: bool = False, keep_series: bool = False, label: str | None = None) -> Summary:
+    """Summarise one log file (plant CSV streamed; LCM eventlog with a plant-state channel).
+
+    Parameters
+    ----------
+    path : path-like
+    weighting : {"Wk", "Wd", "Wf"}
+        Weighting of the seat (and floor) acceleration; Wk for the vertical seat axis.
+    resolution_hz : float
+        PSD resolution.
+    hours : float
+        Daily exposure duration for A(8).
+    keep_psd, keep_series : bool
+        Keep the PSD / the seat-acceleration time series in the result (for plots).
+
+    Raises
+    ------
+    analysis.logs.LogError
+        Bad input (see :mod:`analysis.logs`), record too short for the PSD resolution, fs too low for the
+        weighting.
+    """
+    fmt = logs.sniff_format(path)
+    if fmt == "candump":
+        raise logs.LogError(path, "a candump log carries no seat acceleration; summarise the plant CSV "
+                                  "or an LCM log with the plant state")
+    if fmt == "lcm":
+        cols = logs.plant_columns_from_lcm(logs.read_lcm_log(path))
+        return summarize_columns(cols, cols.fs_hz, path, label, weighting, resolution_hz, hours,
+                                 keep_psd, keep_series)
+
+    def run():
+        s = None
+        for fs, chunk in logs.iter_plant_csv(path, ("t_s", "seat_acc_mps2", "cab_floor_acc_mps2")):
+            if s is None:
+                s = _Summariser(fs, weighting, resolution_hz, keep_series)
+            s.feed(chunk)
+        meta = logs.read_meta(path)
+        return s.result(path, label or label_for(path, meta), hours, keep_psd)
+    return _wrap(path, run)

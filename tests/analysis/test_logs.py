@@ -1,0 +1,339 @@
+"""Log readers: plant CSV validation (every bad-input path, with file and line), LCM eventlogs, candump -L."""
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from analysis import logs
+from analysis.logs import PLANT_COLUMNS, LogError
+
+HEADER = ",".join(PLANT_COLUMNS)
+ROW = "0.000,0.1,0.2,0,0,400,1e5,0,0"
+
+
+def _rows(n, fs=1000.0, start=0.0):
+    return [f"{start + i / fs:.6f},{math.sin(i / 10):.6f},0.5,0,0,400,100000,0,0" for i in range(n)]
+
+
+def _write(path, lines):
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_read_good_csv_with_comments_and_meta(tmp_path, write_csv):
+    t = np.arange(2000) / 1000.0
+    p = write_csv(tmp_path / "a.csv", t, np.sin(t), 0.5 * np.sin(t), comments=("seed 1", "config x"))
+    (tmp_path / "a.csv.meta.json").write_text('{"seat": "sas_qzss", "seed": 1}')
+    log = logs.read_plant_csv(p)
+    assert set(log) == set(PLANT_COLUMNS)
+    assert log.fs_hz == pytest.approx(1000.0)
+    np.testing.assert_allclose(log["seat_acc_mps2"], np.sin(t), atol=1e-8)
+    np.testing.assert_allclose(log["c_semi_Nspm"], 400.0)
+    assert log.meta["seat"] == "sas_qzss" and log.meta["comments"] == ["seed 1", "config x"]
+
+
+def test_extra_columns_allowed_and_column_order_free(tmp_path):
+    cols = list(reversed(PLANT_COLUMNS)) + ["extra"]
+    lines = [",".join(cols)] + [",".join(["0"] * 8 + [f"{i / 1000:.3f}", "7"]) for i in range(50)]
+    log = logs.read_plant_csv(_write(tmp_path / "r.csv", lines))
+    assert log["t_s"][-1] == pytest.approx(0.049)
+
+
+def test_chunked_reading_is_seamless(tmp_path, write_csv):
+    t = np.arange(30000) / 1000.0
+    p = write_csv(tmp_path / "big.csv", t, np.cos(t))
+    chunks = list(logs.iter_plant_csv(p, block_bytes=64 << 10))
+    assert len(chunks) > 5
+    np.testing.assert_allclose(np.concatenate([c["t_s"] for _, c in chunks]), t, atol=1e-9)
+
+
+def _err(path, **kw) -> LogError:
+    with pytest.raises(LogError) as ei:
+        logs.read_plant_csv(path, **kw)
+    msg = str(ei.value)
+    assert "\n" not in msg and msg.startswith(str(path))
+    return ei.value
+
+
+def test_missing_file(tmp_path):
+    e = _err(tmp_path / "nope.csv")
+    assert "no such file" in str(e)
+
+
+def test_directory(tmp_path):
+    assert "is a directory" in str(_err(tmp_path))
+
+
+def test_empty_file(tmp_path):
+    p = tmp_path / "e.csv"
+    p.write_text("")
+    assert "empty" in str(_err(p))
+
+
+def test_comments_only(tmp_path):
+    assert "no header" in str(_err(_write(tmp_path / "c.csv", ["# only", "# comments"])))
+
+
+def test_header_only(tmp_path):
+    e = _err(_write(tmp_path / "h.csv", ["# c", HEADER]))
+    assert e.line == 2 and "no data rows" in str(e)
+
+
+def test_one_row(tmp_path):
+    e = _err(_write(tmp_path / "one.csv", [HEADER, ROW]))
+    assert "at least 2" in str(e)
+
+
+def test_missing_columns(tmp_path):
+    hdr = HEADER.replace("cab_floor_acc_mps2", "floor_acc").replace(",road_right_m", "")
+    e = _err(_write(tmp_path / "m.csv", ["# x", hdr, "0,0,0,0,0,0,0,0"]))
+    assert e.line == 2
+    assert "missing column(s) cab_floor_acc_mps2, road_right_m" in str(e)
+
+
+def test_duplicate_columns(tmp_path):
+    e = _err(_write(tmp_path / "d.csv", [HEADER + ",t_s", ROW + ",0"]))
+    assert "duplicate column" in str(e) and e.line == 1
+
+
+def test_blank_line_before_header(tmp_path):
+    assert "blank line" in str(_err(_write(tmp_path / "b.csv", ["# c", "", HEADER] + _rows(3))))
+
+
+@pytest.mark.parametrize("value,word", [("nan", "nan"), ("inf", "inf"), ("-inf", "inf")])
+def test_non_finite_value_named_with_line(tmp_path, value, word):
+    rows = _rows(10)
+    f = rows[6].split(",")
+    f[1] = value
+    rows[6] = ",".join(f)
+    e = _err(_write(tmp_path / "n.csv", ["# c", HEADER] + rows))
+    assert e.line == 9                                      # 1 comment + header + 7th row
+    assert "seat_acc_mps2" in str(e) and word in str(e)
+
+
+def test_non_numeric_value(tmp_path):
+    rows = _rows(10)
+    rows[3] = rows[3].replace(",0.5,", ",abc,")
+    e = _err(_write(tmp_path / "s.csv", [HEADER] + rows))
+    assert e.line == 5 and "cab_floor_acc_mps2" in str(e) and "'abc'" in str(e)
+
+
+def test_wrong_field_count(tmp_path):
+    rows = _rows(10)
+    rows[4] = rows[4] + ",1"
+    e = _err(_write(tmp_path / "w.csv", [HEADER] + rows))
+    assert e.line == 6 and "10 fields" in str(e)
+
+
+def test_time_not_increasing(tmp_path):
+    rows = _rows(10)
+    rows[5] = rows[4]
+    e = _err(_write(tmp_path / "t.csv", [HEADER] + rows))
+    assert e.line == 7 and "does not increase" in str(e)
+
+
+def test_time_not_increasing_across_chunks(tmp_path, write_csv):
+    t = np.arange(20000) / 1000.0
+    t[15000] = t[14999]
+    p = write_csv(tmp_path / "tc.csv", t, np.zeros_like(t), comments=())
+    with pytest.raises(LogError) as ei:
+        list(logs.iter_plant_csv(p, block_bytes=32 << 10))
+    assert ei.value.line == 15002 and "does not increase" in str(ei.value)
+
+
+def test_non_uniform_sampling(tmp_path):
+    rows = _rows(20)
+    rows = rows[:10] + _rows(10, start=0.0105)               # a 1.5 ms step at row 11
+    e = _err(_write(tmp_path / "u.csv", [HEADER] + rows))
+    assert e.line == 12 and "non-uniform sampling" in str(e)
+
+
+def test_jitter_within_tolerance_accepted(tmp_path, write_csv):
+    t = np.arange(5000) / 1000.0 + np.tile([0, 2e-6], 2500)   # +-0.2 % jitter
+    log = logs.read_plant_csv(write_csv(tmp_path / "j.csv", t, np.zeros_like(t)))
+    assert log.fs_hz == pytest.approx(1000.0, rel=1e-3)
+
+
+def test_bad_meta_file(tmp_path, write_csv):
+    t = np.arange(10) / 1000.0
+    p = write_csv(tmp_path / "bm.csv", t, t)
+    (tmp_path / "bm.csv.meta.json").write_text("{not json")
+    with pytest.raises(LogError, match="meta"):
+        logs.read_plant_csv(p)
+
+
+def test_sniff_format(tmp_path, write_csv):
+    assert logs.sniff_format(write_csv(tmp_path / "a.csv", [0, 0.001], [0, 0])) == "plant_csv"
+    assert logs.sniff_format(_write(tmp_path / "c.log", ["(1.0) vcan0 100#00"])) == "candump"
+    (tmp_path / "l.lcm").write_bytes(b"\xed\xa1\xda\x01" + bytes(30))
+    assert logs.sniff_format(tmp_path / "l.lcm") == "lcm"
+
+
+# ------------------------------------------------------------------------------------------------- LCM
+@pytest.fixture(scope="module")
+def test_lcm_type(tmp_path_factory):
+    """A small LCM type generated with lcm-gen (independent of the project's types)."""
+    d = tmp_path_factory.mktemp("lcmgen")
+    (d / "t.lcm").write_text("package ana_test; struct sample_t { int64_t utime; double t_s; "
+                             "double seat_acc_mps2; double cab_floor_acc_mps2; int32_t n; double v[2]; }")
+    lcm_gen = Path(sys.executable).parent / "lcm-gen"
+    subprocess.run([str(lcm_gen), "-p", "--ppath", str(d), str(d / "t.lcm")], check=True)
+    sys.path.insert(0, str(d))
+    import ana_test
+    yield ana_test
+    sys.path.remove(str(d))
+
+
+def _write_lcm(path, events):
+    import lcm
+    log = lcm.EventLog(str(path), "w", overwrite=True)
+    for utime, ch, data in events:
+        log.write_event(utime, ch, data)
+    log.close()
+    return path
+
+
+def test_lcm_roundtrip(tmp_path, test_lcm_type):
+    T = test_lcm_type.sample_t
+    evs = []
+    for i in range(50):
+        m = T()
+        m.utime, m.t_s, m.seat_acc_mps2, m.cab_floor_acc_mps2, m.n, m.v = i * 1000, i / 1000, 0.1 * i, -i, i, [i, 2 * i]
+        evs.append((10_000 + i * 1000, "STATE", m.encode()))
+    evs.append((99_000, "OTHER", b"\x00" * 16))            # unknown fingerprint
+    p = _write_lcm(tmp_path / "x.lcm", evs)
+    log = logs.read_lcm_log(p, types=[test_lcm_type])
+    assert log["STATE"]["type"] == "sample_t"
+    np.testing.assert_allclose(log["STATE"]["seat_acc_mps2"], 0.1 * np.arange(50))
+    np.testing.assert_array_equal(log["STATE"]["log_utime_us"], 10_000 + 1000 * np.arange(50))
+    assert log["STATE"]["v"].shape == (50, 2) and list(log["STATE"]["v"][3]) == [3, 6]
+    assert log.undecoded == {"OTHER": 1}
+    cols = logs.plant_columns_from_lcm(log)
+    assert cols.fs_hz == pytest.approx(1000.0)
+    np.testing.assert_allclose(cols["cab_floor_acc_mps2"], -np.arange(50))
+
+
+def test_lcm_bad_inputs(tmp_path, test_lcm_type):
+    with pytest.raises(LogError, match="not an LCM eventlog"):
+        logs.read_lcm_log(_write(tmp_path / "n.lcm", ["hello"]))
+    m = test_lcm_type.sample_t()
+    p = _write_lcm(tmp_path / "ok.lcm", [(1, "S", m.encode()), (2, "S", m.encode())])
+    torn = tmp_path / "torn.lcm"
+    torn.write_bytes(p.read_bytes()[:-7])
+    with pytest.raises(LogError, match="truncated"):
+        logs.read_lcm_log(torn, types=[test_lcm_type])
+    bad = _write_lcm(tmp_path / "bad.lcm", [(1, "S", m.encode()[:12])])   # right fingerprint, short body
+    with pytest.raises(LogError, match="cannot decode"):
+        logs.read_lcm_log(bad, types=[test_lcm_type])
+    none = _write_lcm(tmp_path / "none.lcm", [(1, "S", b"\x01" * 8)])
+    with pytest.raises(LogError, match="no channel with a seat_acc_mps2"):
+        logs.plant_columns_from_lcm(logs.read_lcm_log(none, types=[test_lcm_type]))
+    with pytest.raises(LogError, match="no such file"):
+        logs.read_lcm_log(tmp_path / "missing.lcm")
+
+
+def test_lcm_project_plant_state_type(tmp_path):
+    """The project's own type (firmware/protocol/seat_plant.lcm, generated seat_lcm.plant_state)."""
+    types = logs.load_lcm_types()
+    ps = next((c for c in types if c.__name__ == "plant_state"), None)
+    if ps is None:
+        pytest.skip("seat_lcm.plant_state not generated")
+    evs = []
+    for i in range(30):
+        m = ps()
+        m.seq, m.t_s, m.seat_acc_mps2, m.cab_floor_acc_mps2 = i, i / 1000, math.sin(i), 2.0
+        evs.append((i * 1000, logs.PLANT_STATE_CHANNEL, m.encode()))
+    log = logs.read_lcm_log(_write_lcm(tmp_path / "p.lcm", evs))
+    cols = logs.plant_columns_from_lcm(log)
+    np.testing.assert_allclose(cols["seat_acc_mps2"], np.sin(np.arange(30)))
+    assert set(PLANT_COLUMNS) <= set(cols)
+
+
+# ------------------------------------------------------------------------------------------------- candump
+TEST_DBC = """VERSION ""
+BS_:
+BU_: A B
+BO_ 256 SENSOR: 8 A
+ SG_ Crc : 0|8@1+ (1,0) [0|255] "" B
+ SG_ Deflection : 16|24@1- (1E-006,0) [-0.2|0.2] "m" B
+BO_ 257 CMD: 8 B
+ SG_ CSemi : 16|16@1+ (0.0625,0) [0|3000] "N.s/m" A
+"""
+
+
+@pytest.fixture
+def test_db():
+    import cantools
+    return cantools.database.load_string(TEST_DBC, "dbc")
+
+
+def test_candump_decode(tmp_path, test_db):
+    lines = []
+    for i in range(20):
+        lines.append(f"({1700000000 + i / 1000:.6f}) vcan0 100#"
+                     + test_db.get_message_by_name("SENSOR").encode({"Crc": i, "Deflection": -1e-6 * i}).hex().upper())
+        lines.append(f"({1700000000 + i / 1000 + 2e-4:.6f}) vcan0 101#"
+                     + test_db.get_message_by_name("CMD").encode({"CSemi": 100 + i / 16}).hex().upper())
+    lines.append("(1700000001.000000) vcan0 7FF#0102")         # not in the DBC
+    lines.append("")
+    log = logs.read_candump(_write(tmp_path / "c.log", lines), dbc=test_db)
+    np.testing.assert_allclose(log["SENSOR"]["Deflection"], -1e-6 * np.arange(20), atol=1e-12)
+    np.testing.assert_allclose(log["CMD"]["CSemi"], 100 + np.arange(20) / 16)
+    assert log["SENSOR"]["t_s"][1] - log["SENSOR"]["t_s"][0] == pytest.approx(1e-3, abs=1e-6)
+    assert log.unknown_ids == {0x7FF: 1} and log.n_frames == 41
+
+
+def test_candump_dbc_from_path(tmp_path):
+    (tmp_path / "t.dbc").write_text(TEST_DBC)
+    log = logs.read_candump(_write(tmp_path / "c.log", ["(1.0) can0 101#0000401F00000000"]), dbc=tmp_path / "t.dbc")
+    assert log["CMD"]["CSemi"][0] == pytest.approx(0x1F40 / 16)
+
+
+@pytest.mark.parametrize("bad_line,word", [("garbage", "not a candump"), ("(1.0) vcan0 10G#00", "not a candump"),
+                                           ("(x) vcan0 100#00", "not a candump"),
+                                           ("(1.0) vcan0 100#0011", "SENSOR")])
+def test_candump_bad_lines(tmp_path, test_db, bad_line, word):
+    p = _write(tmp_path / "b.log", ["(0.5) vcan0 101#0000401F00000000", bad_line])
+    with pytest.raises(LogError) as ei:
+        logs.read_candump(p, dbc=test_db)
+    assert ei.value.line == 2 and word in str(ei.value)
+
+
+def test_candump_empty_and_bad_dbc(tmp_path, test_db):
+    with pytest.raises(LogError, match="no CAN frames"):
+        logs.read_candump(_write(tmp_path / "e.log", ["", ""]), dbc=test_db)
+    with pytest.raises(LogError, match="DBC file not found"):
+        logs.read_candump(_write(tmp_path / "x.log", ["(1.0) vcan0 100#00"]), dbc=tmp_path / "none.dbc")
+    (tmp_path / "broken.dbc").write_text("BO_ this is not a dbc")
+    with pytest.raises(LogError, match="cannot load DBC"):
+        logs.read_candump(tmp_path / "x.log", dbc=tmp_path / "broken.dbc")
+
+
+def test_candump_with_project_dbc(tmp_path):
+    """Every message of firmware/protocol/seat_ecu.dbc survives encode -> candump -L file -> decode."""
+    if not logs.DEFAULT_DBC.is_file():
+        pytest.skip("firmware/protocol/seat_ecu.dbc not there yet")
+    import can
+    import cantools
+    db = cantools.database.load_file(str(logs.DEFAULT_DBC))
+    want = {}
+    p = tmp_path / "bus.log"
+    with can.io.CanutilsLogWriter(str(p), channel="vcan0") as w:
+        for k, m in enumerate(db.messages):
+            vals = {s.name: (s.minimum if s.minimum is not None else 0) for s in m.signals}
+            # a mid-range value per signal, on the signal's raw grid
+            for s in m.signals:
+                lo, hi = (s.minimum or 0), (s.maximum if s.maximum is not None else 1)
+                vals[s.name] = s.scale * round(((lo + hi) / 2 - s.offset) / s.scale) + s.offset
+            want[m.name] = vals
+            w.on_message_received(can.Message(timestamp=1.0 + k, arbitration_id=m.frame_id, is_extended_id=False,
+                                              data=m.encode(vals)))
+    log = logs.read_candump(p)
+    assert set(log) == set(want)
+    for name, vals in want.items():
+        for sig, v in vals.items():
+            assert log[name][sig][0] == pytest.approx(v, abs=1e-9), (name, sig)
