@@ -2,6 +2,7 @@
 # The host ctests in tests/target run them (see tests/target/README.md):
 #   seat_emu_fuzzy.elf  test image 1: fuzzy_core over a host-generated vector file
 #   seat_emu_app.elf    test image 2: seat_ecu_app through a scripted frame sequence
+#   seat_emu_hang.elf   never ends (the runner's timeout test)
 #   seat_emu_bench.elf  tools/bench target: instruction counts (icount + SysTick, see icount.c)
 add_library(seat_emu_rt STATIC startup.c semihost.c icount.c)
 target_include_directories(seat_emu_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -17,6 +18,8 @@ function(seat_emu_image name)
   set_target_properties(${name} PROPERTIES LINK_DEPENDS ${_ld})
 endfunction()
 
+seat_emu_image(seat_emu_hang emu_hang_main.c)
+
 if(TARGET fuzzy_core)
   seat_emu_image(seat_emu_fuzzy emu_fuzzy_main.c)
   target_link_libraries(seat_emu_fuzzy PRIVATE fuzzy_core)
@@ -31,8 +34,9 @@ else()
   message(STATUS "port/mps2_an386: seat_ecu_app not there yet - seat_emu_app skipped")
 endif()
 
-seat_emu_image(seat_emu_bench emu_bench_main.c $<$<TARGET_EXISTS:seat_ecu_app>:app_script.c>)
+seat_emu_image(seat_emu_bench emu_bench_main.c)
 if(TARGET seat_ecu_app)
+  target_sources(seat_emu_bench PRIVATE app_script.c)
   target_link_libraries(seat_emu_bench PRIVATE seat_ecu_app)
   target_compile_definitions(seat_emu_bench PRIVATE SEAT_EMU_HAVE_APP=1)
 endif()

@@ -1,0 +1,37 @@
+# On-target tests in the emulator (issue 7). They live in the HOST build and run the images that the
+# cortex-m4 preset built (tools/test builds build/cortex-m4 BEFORE the host presets). A missing or stale
+# image makes the tests FAIL with a message saying how to build it - they never pass silently.
+set(SEAT_TARGET_IMAGE_DIR "${CMAKE_SOURCE_DIR}/build/cortex-m4/bin" CACHE PATH
+    "Directory of the cortex-m4 preset's images (seat_emu_*.elf)")
+set(_port ${CMAKE_SOURCE_DIR}/firmware/port/mps2_an386)
+set(_drv ${CMAKE_CURRENT_SOURCE_DIR}/run_emu_test.py)
+set(_work ${CMAKE_CURRENT_BINARY_DIR}/emu)
+
+add_test(NAME target.emu_harness
+  COMMAND ${SEAT_PYTHON} ${_drv} harness --image-dir ${SEAT_TARGET_IMAGE_DIR}
+          --source-dir ${CMAKE_SOURCE_DIR} --work ${_work}/harness)
+set_tests_properties(target.emu_harness PROPERTIES TIMEOUT 120 LABELS "target;emulator")
+
+if(TARGET fuzzy_core)
+  add_executable(seat_target_fuzzy_host fuzzy_vectors_host.c)
+  target_link_libraries(seat_target_fuzzy_host PRIVATE fuzzy_core seat_fw_flags)
+  add_test(NAME target.emu_fuzzy_bitexact
+    COMMAND ${SEAT_PYTHON} ${_drv} fuzzy --image-dir ${SEAT_TARGET_IMAGE_DIR}
+            --source-dir ${CMAKE_SOURCE_DIR} --work ${_work}/fuzzy
+            --host-exe $<TARGET_FILE:seat_target_fuzzy_host>)
+  set_tests_properties(target.emu_fuzzy_bitexact PROPERTIES TIMEOUT 180 LABELS "target;emulator")
+endif()
+
+if(TARGET seat_ecu_app)
+  add_executable(seat_target_app_host app_script_host.c ${_port}/app_script.c)
+  target_include_directories(seat_target_app_host PRIVATE ${_port})
+  target_link_libraries(seat_target_app_host PRIVATE seat_ecu_app seat_fw_flags)
+  add_executable(seat_target_gen_script gen_app_script.c)
+  target_include_directories(seat_target_gen_script PRIVATE ${_port})
+  target_link_libraries(seat_target_gen_script PRIVATE seat_protocol seat_ecu_app seat_fw_flags)
+  add_test(NAME target.emu_app_bitexact
+    COMMAND ${SEAT_PYTHON} ${_drv} app --image-dir ${SEAT_TARGET_IMAGE_DIR}
+            --source-dir ${CMAKE_SOURCE_DIR} --work ${_work}/app
+            --host-exe $<TARGET_FILE:seat_target_app_host> --gen-exe $<TARGET_FILE:seat_target_gen_script>)
+  set_tests_properties(target.emu_app_bitexact PROPERTIES TIMEOUT 180 LABELS "target;emulator")
+endif()

@@ -1,0 +1,249 @@
+"""Emulator ctests of the Cortex-M4 target (qemu-system-arm -M mps2-an386).
+
+Each mode runs a test image built by the ``cortex-m4`` preset in the emulator and its host twin built by
+this (host) build over the same input, and compares the outputs bit for bit:
+
+``fuzzy``  test image 1: the fuzzy core over a grid + random vector file;
+``app``    test image 2: the application through a scripted frame sequence (normal samples, timeout,
+           recovery, bad CRC/DLC/counter, implausible samples); the command and status frames are also
+           decoded with cantools from the DBC and checked for E2E validity and scenario coverage;
+``harness``  the runner itself: a hung image is killed by the timeout and reported, an image's exit
+           status (SYS_EXIT_EXTENDED) reaches the caller.
+
+A missing or stale image is a FAILURE (never a skip): build it with
+``cmake --preset cortex-m4 && cmake --build --preset cortex-m4`` (tools/test does so first).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import struct
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+QEMU = "qemu-system-arm"
+EXIT_TIMEOUT = "timeout"
+
+
+class TestFailure(Exception):
+    """A check failed; the message says which and why."""
+
+
+def run_qemu(image: Path, args: list[str], cwd: Path, timeout_s: float) -> tuple[int | str, str]:
+    """Run an emulator image with semihosting.
+
+    Parameters
+    ----------
+    image : Path
+        ELF for mps2-an386.
+    args : list of str
+        Semihosting command-line words after the image name (file names relative to ``cwd``; no spaces).
+    cwd : Path
+        Working directory of qemu (semihosted file I/O is relative to it).
+    timeout_s : float
+        Wall-clock limit, s; the process is killed when it is exceeded.
+
+    Returns
+    -------
+    (status, console)
+        qemu's exit status (the image's SYS_EXIT_EXTENDED code) or ``"timeout"``, and its console text.
+    """
+    for a in args:
+        if " " in a or "," in a:
+            raise TestFailure(f"semihosting argument {a!r} must not contain spaces or commas")
+    sh = ",".join(["enable=on", "target=native", f"arg={image.name}"] + [f"arg={a}" for a in args])
+    cmd = [QEMU, "-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-monitor", "none",
+           "-serial", "none", "-semihosting-config", sh, "-kernel", str(image)]
+    try:
+        p = subprocess.run(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           timeout=timeout_s, text=True)
+    except subprocess.TimeoutExpired as exc:
+        out = exc.stdout.decode(errors="replace") if isinstance(exc.stdout, bytes) else (exc.stdout or "")
+        return EXIT_TIMEOUT, out
+    return p.returncode, p.stdout
+
+
+def check_image(image: Path, source_dir: Path) -> None:
+    """Fail when the image is missing, or stale: its cortex-m4 build tree (the image's parent's parent,
+    build/cortex-m4) would rebuild it (``ninja -n`` finds work for the image's target)."""
+    hint = "build it first: cmake --preset cortex-m4 && cmake --build --preset cortex-m4 (tools/test does)"
+    if not image.is_file():
+        raise TestFailure(f"emulator image missing: {image}; {hint}")
+    build_dir = image.parent.parent
+    if (build_dir / "build.ninja").is_file():
+        p = subprocess.run(["ninja", "-C", str(build_dir), "-n", image.stem], stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True)
+        if p.returncode != 0 or "no work to do" not in p.stdout:
+            raise TestFailure(f"emulator image {image} is stale (its build would redo work); {hint}\n"
+                              + p.stdout[-2000:])
+
+
+def run_checked(cmd: list[str], what: str) -> None:
+    """Run a host program; raise TestFailure with its output if it fails."""
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if p.returncode != 0:
+        raise TestFailure(f"{what} failed (exit {p.returncode}): {' '.join(cmd)}\n{p.stdout}")
+
+
+def run_image(image: Path, args: list[str], cwd: Path, timeout_s: float) -> None:
+    """Run an image and require exit status 0."""
+    t0 = time.monotonic()
+    status, console = run_qemu(image, args, cwd, timeout_s)
+    if status == EXIT_TIMEOUT:
+        raise TestFailure(f"{image.name} hung: killed after {timeout_s} s\n{console}")
+    if status != 0:
+        raise TestFailure(f"{image.name} exited with status {status}\n{console}")
+    print(f"{image.name}: exit 0 in {time.monotonic() - t0:.2f} s")
+
+
+def first_difference(a: bytes, b: bytes, rec: int) -> str:
+    """Describe where two record files first differ."""
+    if len(a) != len(b):
+        return f"sizes differ: target {len(a)} B, host {len(b)} B"
+    for i in range(0, len(a), rec):
+        if a[i:i + rec] != b[i:i + rec]:
+            return f"record {i // rec}: target {a[i:i + rec].hex()} host {b[i:i + rec].hex()}"
+    return "identical"
+
+
+def mode_fuzzy(o: argparse.Namespace) -> None:
+    """Test image 1: bit-exact fuzzy outputs target vs host over the vector file."""
+    image = o.image_dir / "seat_emu_fuzzy.elf"
+    check_image(image, o.source_dir)
+    sys.path.insert(0, str(Path(__file__).parent))
+    from gen_fuzzy_vectors import fuzzy_vectors  # noqa: E402
+
+    v = fuzzy_vectors()
+    (o.work / "vectors.bin").write_bytes(v.astype("<i2").tobytes())
+    run_checked([str(o.host_exe), str(o.work / "vectors.bin"), str(o.work / "host.bin")], "host twin")
+    run_image(image, ["vectors.bin", "target.bin"], o.work, o.timeout)
+    t, h = (o.work / "target.bin").read_bytes(), (o.work / "host.bin").read_bytes()
+    if len(h) != 2 * len(v):
+        raise TestFailure(f"host twin wrote {len(h)} B for {len(v)} vectors")
+    if t != h:
+        raise TestFailure(f"target and host differ: {first_difference(t, h, 2)} (vector = record index)")
+    outs = struct.unpack(f"<{len(v)}H", h)
+    lo, hi = min(outs), max(outs)
+    if not (1600 <= lo <= hi <= 24000) or lo == hi:
+        raise TestFailure(f"outputs outside 1600..24000 or constant: {lo}..{hi}")
+    print(f"fuzzy: {len(v)} vectors bit-identical on target and host (C_semi_q4 {lo}..{hi})")
+
+
+def crc8_j1850(data: bytes) -> int:
+    """CRC-8 SAE J1850: poly 0x1D, init 0xFF, xor-out 0xFF, MSB first (facts §5)."""
+    crc = 0xFF
+    for b in data:
+        crc ^= b
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
+    return crc ^ 0xFF
+
+
+def decode_records(raw: bytes) -> list[tuple]:
+    """Split an app_script output file into (tick, kind, len, value, id, data) tuples."""
+    if len(raw) % 20:
+        raise TestFailure(f"output length {len(raw)} is not a multiple of 20")
+    return [struct.unpack_from("<IBBHI8s", raw, i) for i in range(0, len(raw), 20)]
+
+
+def check_scenario(records: list[tuple], dbc: Path) -> str:
+    """Independent checks of the scripted run: E2E-valid frames (own CRC), command = damper value, and the
+    mode sequence INIT -> NORMAL -> FAILSAFE (timeout) -> NORMAL -> ... -> FAILSAFE -> NORMAL."""
+    import cantools
+
+    db = cantools.database.load_file(str(dbc))
+    data_ids = {m.frame_id: m.dbc.attributes["E2EDataId"].value for m in db.messages}
+    damper: dict[int, int] = {}
+    modes: list[int] = []
+    n_cmd = n_status = 0
+    max_counters = {"CrcErrors": 0, "LengthErrors": 0, "CounterErrors": 0, "SensorTimeouts": 0,
+                    "ImplausibleSamples": 0}
+    for tick, kind, ln, value, fid, data in records:
+        if kind == ord("D"):
+            damper[tick] = value
+        elif kind == ord("F"):
+            if ln != 8 or fid not in data_ids:
+                raise TestFailure(f"tick {tick}: unexpected frame id 0x{fid:x} len {ln}")
+            did = data_ids[fid]
+            if crc8_j1850(bytes([did & 0xFF, did >> 8]) + data[1:]) != data[0]:
+                raise TestFailure(f"tick {tick}: frame 0x{fid:x} has a bad E2E CRC: {data.hex()}")
+            msg = db.decode_message(fid, data, decode_choices=False, scaling=False)
+            if fid == 0x101:
+                n_cmd += 1
+                if damper.get(tick) != msg["CSemi"]:
+                    raise TestFailure(f"tick {tick}: command CSemi {msg['CSemi']} != damper_set {damper.get(tick)}")
+                if not modes or modes[-1] != msg["EcuMode"]:
+                    modes.append(msg["EcuMode"])
+            elif fid == 0x300:
+                n_status += 1
+            elif fid == 0x301:
+                for k in max_counters:
+                    max_counters[k] = max(max_counters[k], msg[k])
+    want = [0, 1, 2, 1, 2, 1]
+    if modes != want:
+        raise TestFailure(f"mode sequence {modes}, expected {want} (INIT NORMAL FAILSAFE NORMAL FAILSAFE NORMAL)")
+    if n_cmd != 900 or n_status != 9:
+        raise TestFailure(f"{n_cmd} command and {n_status} status frames, expected 900 and 9")
+    missing = [k for k, v in max_counters.items() if v == 0]
+    if missing:
+        raise TestFailure(f"counters never incremented by the script: {missing}")
+    return f"modes {modes}, {n_cmd} commands, {n_status} status, counters {max_counters}"
+
+
+def mode_app(o: argparse.Namespace) -> None:
+    """Test image 2: bit-exact HAL call records of the application, target vs host."""
+    image = o.image_dir / "seat_emu_app.elf"
+    check_image(image, o.source_dir)
+    run_checked([str(o.gen_exe), str(o.work / "script.bin")], "script generator")
+    run_checked([str(o.host_exe), str(o.work / "script.bin"), str(o.work / "host.bin")], "host twin")
+    run_image(image, ["script.bin", "target.bin"], o.work, o.timeout)
+    t, h = (o.work / "target.bin").read_bytes(), (o.work / "host.bin").read_bytes()
+    if t != h:
+        raise TestFailure(f"target and host differ: {first_difference(t, h, 20)}")
+    summary = check_scenario(decode_records(h), o.source_dir / "firmware/protocol/seat_ecu.dbc")
+    print(f"app: {len(h) // 20} records bit-identical on target and host; {summary}")
+
+
+def mode_harness(o: argparse.Namespace) -> None:
+    """The runner detects a hung image and passes exit statuses through."""
+    hang = o.image_dir / "seat_emu_hang.elf"
+    fuzzy = o.image_dir / "seat_emu_fuzzy.elf"
+    for img in (hang, fuzzy):
+        check_image(img, o.source_dir)
+    t0 = time.monotonic()
+    status, _ = run_qemu(hang, [], o.work, 2.0)
+    if status != EXIT_TIMEOUT:
+        raise TestFailure(f"hung image was not detected: status {status}")
+    print(f"harness: hung image killed by the timeout after {time.monotonic() - t0:.1f} s")
+    status, console = run_qemu(fuzzy, ["no-such-file.bin", "x.bin"], o.work, o.timeout)
+    if status != 3:
+        raise TestFailure(f"missing input should give exit status 3 (EMU_ERR_OPEN), got {status}\n{console}")
+    status, console = run_qemu(fuzzy, [], o.work, o.timeout)
+    if status != 2:
+        raise TestFailure(f"missing arguments should give exit status 2 (EMU_ERR_USAGE), got {status}\n{console}")
+    print("harness: exit statuses 3 and 2 reached the caller (SYS_EXIT_EXTENDED)")
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("mode", choices=["fuzzy", "app", "harness"])
+    p.add_argument("--image-dir", type=Path, required=True, help="build/cortex-m4/bin")
+    p.add_argument("--source-dir", type=Path, required=True)
+    p.add_argument("--work", type=Path, required=True, help="scratch directory (created)")
+    p.add_argument("--host-exe", type=Path, help="host twin executable")
+    p.add_argument("--gen-exe", type=Path, help="script generator (app mode)")
+    p.add_argument("--timeout", type=float, default=60.0, help="qemu wall-clock limit, s")
+    o = p.parse_args(argv)
+    o.work.mkdir(parents=True, exist_ok=True)
+    try:
+        {"fuzzy": mode_fuzzy, "app": mode_app, "harness": mode_harness}[o.mode](o)
+    except TestFailure as exc:
+        print(f"FAIL ({o.mode}): {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
