@@ -78,7 +78,7 @@ def metrics_from_columns(cols: dict, skip_s: float = 0.0, psd_resolution_hz: flo
     floor_a_w = float(iso2631.a_w(floor, fs, weighting="Wk"))
     out = {
         "a_w_mps2": a_w,
-        "rms_mps2": float(np.sqrt(np.mean(acc * acc))),
+        "rms_mps2": float(iso2631.rms(acc)),
         "vdv_mps175": float(iso2631.vdv(acc, fs)),
         "mtvv_mps2": float(iso2631.mtvv(acc, fs)),
         "crest": float(iso2631.crest_factor(acc, fs)),

@@ -223,6 +223,12 @@ def comparison_md(s: dict) -> str:
           "| seat | a_w firmware | a_w float | difference |", "|---|---|---|---|"]
     for seat, d in s["firmware_vs_float"].items():
         L.append(f"| {SEAT_NAME[seat]} | {_f(d['firmware'], 4)} | {_f(d['float'], 4)} | {_f(d['diff_pct'], 2, ' %')} |")
+    sil = [(k, r) for k, r in pp.items() if r and r.get("sil_bus")]
+    if sil:
+        L += ["", "SIL runs: " + "; ".join(
+            f"{SEAT_NAME.get(k, k)} over {r['sil_bus']} ({r.get('sil_path')}), {r.get('sil_rtf')}x real time, "
+            f"{r.get('sil_misses')} missed answers, seat acceleration bit-identical to the in-process firmware "
+            f"run: {r.get('sil_bit_identical')}" for k, r in sil) + "."]
     L += ["", "## Named model assumptions (the 'explained by' column)", ""]
     for k, v in ASSUMPTIONS.items():
         L.append(f"- **{k}** — {v}")

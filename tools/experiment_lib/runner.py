@@ -34,16 +34,29 @@ def plant_command(run: Run, plant: str, out_csv: str) -> list:
     return cmd
 
 
-def sil_command(run: Run, sil: str, out_dir: str) -> list:
-    """The ``tools/sil`` argv for a run with transport ``sil-lcm`` / ``sil-vcan``."""
+def sil_command(run: Run, sil: str, out_dir: str, plant: str) -> list:
+    """The ``tools/sil`` argv for a run with transport ``sil-lcm`` / ``sil-vcan`` (binaries of ``plant``'s build)."""
     p = run.p
     bus = p["transport"].split("-", 1)[1]
-    cmd = [str(sil), "--bus", bus, "--seat", p["seat"]]
+    cmd = [str(sil), "--bus", bus, "--seat", p["seat"], "--build", str(Path(plant).resolve().parent.parent)]
     if "duration" in p:
         cmd += ["--duration", format_value(p["duration"])]
     if "seed" in p:
         cmd += ["--seed", format_value(p["seed"])]
-    return cmd + ["--out", out_dir]
+    # --reference: tools/sil also runs the in-process --controller firmware run and compares bit for bit
+    return cmd + ["--reference", "--out", out_dir]
+
+
+def sil_fields(result_json: Path) -> dict:
+    """The SIL facts worth a column: bus path (host/VM), real-time factor, misses, bit-identity to in-process."""
+    try:
+        r = json.loads(result_json.read_text())
+    except (OSError, ValueError):
+        return {}
+    pb = r.get("plant_bus") if isinstance(r.get("plant_bus"), dict) else {}
+    ref = r.get("reference") if isinstance(r.get("reference"), dict) else {}
+    return {"sil_bus": str(r.get("bus", "")), "sil_path": str(r.get("path", "")), "sil_rtf": r.get("rtf"),
+            "sil_misses": pb.get("misses"), "sil_bit_identical": ref.get("identical")}
 
 
 def _tail(text: str, n: int = 6) -> str:
@@ -90,7 +103,7 @@ def execute(run: Run, run_id: str, plant: str | None = None, sil: str | None = N
         cmd = plant_command(run, plant, str(csv))
     else:
         csv = work / "plant.csv"  # tools/sil writes DIR/plant.csv
-        cmd = sil_command(run, sil, str(work))
+        cmd = sil_command(run, sil, str(work), plant)
     if timeout_s is None:
         timeout_s = 60.0 + 20.0 * float(p.get("duration", 60.0))
     t0 = time.perf_counter()
@@ -126,6 +139,8 @@ def execute(run: Run, run_id: str, plant: str | None = None, sil: str | None = N
                 row["plant_version"] = str(m.get("version", ""))
             except (OSError, ValueError):
                 pass
+        if transport != "plant":
+            row.update(sil_fields(work / "result.json"))
         row["status"] = "ok"
         row["error"] = ""
         if keep_dir:
