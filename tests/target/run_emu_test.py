@@ -31,7 +31,8 @@ class TestFailure(Exception):
     """A check failed; the message says which and why."""
 
 
-def run_qemu(image: Path, args: list[str], cwd: Path, timeout_s: float) -> tuple[int | str, str]:
+def run_qemu(image: Path, args: list[str], cwd: Path, timeout_s: float,
+             extra: tuple[str, ...] = ()) -> tuple[int | str, str]:
     """Run an emulator image with semihosting.
 
     Parameters
@@ -44,6 +45,8 @@ def run_qemu(image: Path, args: list[str], cwd: Path, timeout_s: float) -> tuple
         Working directory of qemu (semihosted file I/O is relative to it).
     timeout_s : float
         Wall-clock limit, s; the process is killed when it is exceeded.
+    extra : tuple of str
+        More qemu options (the bench passes ``-icount shift=S,align=off,sleep=off``).
 
     Returns
     -------
@@ -55,7 +58,7 @@ def run_qemu(image: Path, args: list[str], cwd: Path, timeout_s: float) -> tuple
             raise TestFailure(f"semihosting argument {a!r} must not contain spaces or commas")
     sh = ",".join(["enable=on", "target=native", f"arg={image.name}"] + [f"arg={a}" for a in args])
     cmd = [QEMU, "-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-monitor", "none",
-           "-serial", "none", "-semihosting-config", sh, "-kernel", str(image)]
+           "-serial", "none", "-semihosting-config", sh, *extra, "-kernel", str(image)]
     try:
         p = subprocess.run(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                            timeout=timeout_s, text=True)
