@@ -29,9 +29,11 @@ add_custom_command(
 add_library(seat_sil_step_lcm STATIC ${_gen}/sil_step_t.c)
 target_include_directories(seat_sil_step_lcm PUBLIC ${_gen})
 target_link_libraries(seat_sil_step_lcm PUBLIC lcm)
-add_library(seat_sil_bus STATIC sil_bus.c sil_bus_lcm.c sil_bus_lcm_map.c sil_fault.c)
+add_library(seat_sil_bus STATIC sil_bus.c sil_bus_lcm.c sil_bus_lcm_map.c sil_fault.c sil_link.c)
 target_include_directories(seat_sil_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(seat_sil_bus PUBLIC seat_protocol seat_lcm_c seat_sil_step_lcm lcm PRIVATE seat_fw_flags m)
+# sil_link.c reads the app's named defaults (failsafe damping) from seat_ecu.h only; no link dependency.
+target_include_directories(seat_sil_bus PRIVATE ${CMAKE_SOURCE_DIR}/firmware/app)
 set_target_properties(seat_sil_bus seat_sil_step_lcm PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # --- the ECU as a host process ---------------------------------------------------------------------------
@@ -42,3 +44,8 @@ endif()
 add_executable(seat_ecu_sil seat_ecu_sil.c)
 target_link_libraries(seat_ecu_sil PRIVATE seat_ecu_app seat_sil_bus seat_fw_flags)
 set_target_properties(seat_ecu_sil PROPERTIES BUILD_RPATH "$<TARGET_FILE_DIR:lcm>")
+
+# A minimal plant stand-in: checks the bus commands against an in-process instance (tests/sil, bench).
+add_executable(seat_sil_probe seat_sil_probe.c)
+target_link_libraries(seat_sil_probe PRIVATE seat_ecu_app seat_sil_bus seat_fw_flags m)
+set_target_properties(seat_sil_probe PROPERTIES BUILD_RPATH "$<TARGET_FILE_DIR:lcm>")

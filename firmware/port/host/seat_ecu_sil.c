@@ -47,6 +47,7 @@ typedef struct {
     int64_t t0_ns;       ///< realtime epoch
     uint64_t tx_errors;  ///< bus send failures
     uint64_t tx_frames;  ///< frames sent
+    unsigned cmd_in_tick; ///< SEAT_DAMPER_CMD frames sent during the current tick
 } host_t;
 
 static uint32_t hal_now_us(void *user) {
@@ -68,6 +69,9 @@ static bool hal_send(void *user, const seat_can_frame_t *frame) {
         return false;
     }
     h->tx_frames++;
+    if (frame->id == SEAT_CAN_ID_DAMPER_CMD) {
+        h->cmd_in_tick++;
+    }
     return true;
 }
 
@@ -237,12 +241,17 @@ int main(int argc, char **argv) {
             rx_frames++;
             if (f.id == SIL_CAN_ID_SYNC) {
                 h.step = (int64_t)sil_frame_step_of(&f);
+                h.cmd_in_tick = 0;
                 seat_ecu_tick(&ecu);
                 trace_row(tr, h.step, &ecu);
                 syncs++;
-                sil_frame_t ack = sil_frame_step(SIL_CAN_ID_ACK, (uint32_t)h.step);
-                if (sil_bus_send(h.bus, &ack) != 0) {
-                    h.tx_errors++;
+                // The tick's SEAT_DAMPER_CMD is the implicit ACK (one frame fewer per step); an explicit
+                // ACK only when the tick sent none (sil_bus.h).
+                if (h.cmd_in_tick == 0u) {
+                    sil_frame_t ack = sil_frame_step(SIL_CAN_ID_ACK, (uint32_t)h.step);
+                    if (sil_bus_send(h.bus, &ack) != 0) {
+                        h.tx_errors++;
+                    }
                 }
             } else if (f.id == SIL_CAN_ID_BYE) {
                 why = "plant said bye";

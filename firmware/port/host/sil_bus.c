@@ -217,6 +217,13 @@ int sil_bus_recv(sil_bus_t *bus, sil_frame_t *frame, int64_t timeout_us) {
     }
 }
 
+int sil_bus_publish_raw(sil_bus_t *bus, const char *channel, const void *data, unsigned len) {
+    if (bus->kind != 1) {
+        return 1;
+    }
+    return sil_lcm_publish_raw(bus->lcm, channel, data, len);
+}
+
 int sil_bus_fd(const sil_bus_t *bus) { return bus->fd; }
 
 void sil_bus_close(sil_bus_t *bus) {

@@ -9,8 +9,10 @@
 ///
 /// Lockstep clock (SIL harness only, not part of the ECU's wire contract): in `--lockstep` the plant
 /// sends, after the sensor frame of step k, a SYNC frame carrying k; the ECU host port runs exactly one
-/// application tick per SYNC with now = k·1000 µs and answers with an ACK carrying k after the tick's
-/// frames. The plant therefore knows, without any timeout, which commands belong to step k — even when
+/// application tick per SYNC with now = k·1000 µs. The tick's SEAT_DAMPER_CMD (the application sends
+/// exactly one per tick) closes step k for the plant; only a tick that sent no command is closed by an
+/// explicit ACK carrying k. Status frames sent after the command are handled by the plant in step k+1
+/// (always in the same order, so still deterministic). The plant therefore knows, without any timeout, which commands belong to step k — even when
 /// the fault injector dropped the sensor frame (then the ECU still ticks, as a real ECU with its own
 /// timer would, and its sensor timeout / failsafe logic runs on schedule).
 /// On CAN, SYNC/ACK are the harness IDs #SIL_CAN_ID_SYNC / #SIL_CAN_ID_ACK (not used by the DBC);
@@ -62,6 +64,10 @@ int sil_bus_send(sil_bus_t *bus, const sil_frame_t *frame);
 /// @return 1 when a frame was stored in @p frame, 0 on timeout, -1 on error or when interrupted by a
 ///         signal (errno = EINTR) so the caller can check its shutdown flag.
 int sil_bus_recv(sil_bus_t *bus, sil_frame_t *frame, int64_t timeout_us);
+
+/// LCM only: publish an already-encoded LCM message on @p channel (e.g. the plant state for logging).
+/// @return 0 ok, -1 error, 1 when the bus is not LCM (nothing sent).
+int sil_bus_publish_raw(sil_bus_t *bus, const char *channel, const void *data, unsigned len);
 
 /// The file descriptor to poll for readability (for callers that multiplex with a timer).
 int sil_bus_fd(const sil_bus_t *bus);

@@ -169,6 +169,10 @@ int sil_lcm_recv(sil_lcm_t *l, sil_frame_t *frame, int64_t timeout_us) {
     }
 }
 
+int sil_lcm_publish_raw(sil_lcm_t *l, const char *channel, const void *data, unsigned len) {
+    return lcm_publish(l->lcm, channel, data, len) == 0 ? 0 : -1;
+}
+
 int sil_lcm_fd(const sil_lcm_t *l) { return lcm_get_fileno(l->lcm); }
 
 void sil_lcm_close(sil_lcm_t *l) {

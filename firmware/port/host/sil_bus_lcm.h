@@ -20,6 +20,8 @@ sil_lcm_t *sil_lcm_open(const char *url, sil_role_t role, char *err, unsigned er
 int sil_lcm_send(sil_lcm_t *l, const sil_frame_t *frame);
 /// Like sil_bus_recv().
 int sil_lcm_recv(sil_lcm_t *l, sil_frame_t *frame, int64_t timeout_us);
+/// Publish raw bytes on a channel. 0 ok, -1 error.
+int sil_lcm_publish_raw(sil_lcm_t *l, const char *channel, const void *data, unsigned len);
 /// LCM's file descriptor.
 int sil_lcm_fd(const sil_lcm_t *l);
 /// Close and free.

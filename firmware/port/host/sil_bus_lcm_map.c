@@ -17,7 +17,7 @@
 
 // One pair of converters per message. C = cantools struct name stem, L = lcm-gen type, COPY_TO/COPY_FROM
 // copy the fields (with the explicit narrowing casts -Wconversion asks for; ranges are the DBC's).
-#define SIL_MAP_PAIR(NAME, C, L, COPY_TO, COPY_FROM)                                                     \
+#define SIL_MAP_PAIR(NAME, C, L, COPY_TO, COPY_FROM, ID)                                                  \
     static int NAME##_to_lcm(const sil_frame_t *f, uint8_t *buf, int maxlen) {                           \
         struct seat_can_##C##_t c;                                                                        \
         if (seat_can_##C##_unpack(&c, f->data, f->len) != 0) {                                            \
@@ -41,6 +41,7 @@
         if (seat_can_##C##_pack(f->data, &c, sizeof f->data) != 8) {                                      \
             return -1;                                                                                    \
         }                                                                                                 \
+        f->id = (ID);                                                                                     \
         f->len = 8u;                                                                                      \
         return 0;                                                                                         \
     }
@@ -49,13 +50,13 @@ SIL_MAP_PAIR(sensor, seat_sensor, seat_lcm_seat_sensor,
              (m.crc = c.crc, m.alive_counter = (int8_t)c.alive_counter, m.deflection_raw = c.deflection,
               m.sample_seq = c.sample_seq),
              (c.crc = (uint8_t)m.crc, c.alive_counter = (uint8_t)m.alive_counter, c.deflection = m.deflection_raw,
-              c.sample_seq = (uint16_t)m.sample_seq, f->id = SEAT_CAN_ID_SENSOR))
+              c.sample_seq = (uint16_t)m.sample_seq), SEAT_CAN_ID_SENSOR)
 
 SIL_MAP_PAIR(cmd, seat_damper_cmd, seat_lcm_seat_damper_cmd,
              (m.crc = c.crc, m.alive_counter = (int8_t)c.alive_counter, m.ecu_mode = (int8_t)c.ecu_mode,
               m.c_semi_raw = c.c_semi, m.answered_seq = c.answered_seq),
              (c.crc = (uint8_t)m.crc, c.alive_counter = (uint8_t)m.alive_counter, c.ecu_mode = (uint8_t)m.ecu_mode,
-              c.c_semi = (uint16_t)m.c_semi_raw, c.answered_seq = (uint16_t)m.answered_seq, f->id = SEAT_CAN_ID_DAMPER_CMD))
+              c.c_semi = (uint16_t)m.c_semi_raw, c.answered_seq = (uint16_t)m.answered_seq), SEAT_CAN_ID_DAMPER_CMD)
 
 SIL_MAP_PAIR(status, seat_ecu_status, seat_lcm_seat_ecu_status,
              (m.crc = c.crc, m.alive_counter = (int8_t)c.alive_counter, m.ecu_mode = (int8_t)c.ecu_mode,
@@ -65,7 +66,7 @@ SIL_MAP_PAIR(status, seat_ecu_status, seat_lcm_seat_ecu_status,
              (c.crc = (uint8_t)m.crc, c.alive_counter = (uint8_t)m.alive_counter, c.ecu_mode = (uint8_t)m.ecu_mode,
               c.fault_bits = (uint8_t)m.fault_bits, c.fw_version_major = (uint8_t)m.fw_version_major,
               c.fw_version_minor = (uint8_t)m.fw_version_minor, c.spec_hash = (uint16_t)m.spec_hash,
-              c.fw_version_patch = (uint8_t)m.fw_version_patch, f->id = SEAT_CAN_ID_ECU_STATUS))
+              c.fw_version_patch = (uint8_t)m.fw_version_patch), SEAT_CAN_ID_ECU_STATUS)
 
 SIL_MAP_PAIR(counters, seat_ecu_counters, seat_lcm_seat_ecu_counters,
              (m.crc = c.crc, m.alive_counter = (int8_t)c.alive_counter, m.crc_errors = c.crc_errors,
@@ -75,7 +76,7 @@ SIL_MAP_PAIR(counters, seat_ecu_counters, seat_lcm_seat_ecu_counters,
              (c.crc = (uint8_t)m.crc, c.alive_counter = (uint8_t)m.alive_counter, c.crc_errors = (uint8_t)m.crc_errors,
               c.length_errors = (uint8_t)m.length_errors, c.counter_errors = (uint8_t)m.counter_errors,
               c.sensor_timeouts = (uint8_t)m.sensor_timeouts, c.implausible_samples = (uint8_t)m.implausible_samples,
-              c.tick_overruns = (uint8_t)m.tick_overruns, f->id = SEAT_CAN_ID_ECU_COUNTERS))
+              c.tick_overruns = (uint8_t)m.tick_overruns), SEAT_CAN_ID_ECU_COUNTERS)
 
 const sil_lcm_map_entry_t sil_lcm_map[] = {
     {SEAT_CAN_ID_SENSOR, SEAT_LCM_CHANNEL_SENSOR, SIL_ROLE_PLANT, sensor_to_lcm, sensor_from_lcm},

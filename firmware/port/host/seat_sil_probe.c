@@ -1,0 +1,123 @@
+/// @file seat_sil_probe.c
+/// `seat_sil_probe`: a minimal plant stand-in for the SIL bus (host only). It sends a synthetic seat
+/// deflection (two sines, 1.5 Hz and 7 Hz, quantised to 1 µm) as SEAT_SENSOR frames through sil_link to a
+/// running `seat_ecu_sil`, and compares every command the ECU returns over the bus with an in-process
+/// instance of the same application fed the same frames (the reference). Used by tests/sil (transport
+/// and host-port correctness independent of the plant) and by tools/bench.d/sil (transport round trips).
+///
+///   seat_sil_probe --bus SPEC [--steps N] [--realtime] [--inject SPEC] [--seed N] [--stats FILE.json]
+///
+/// Exit: 0 all commands equal the reference (fault-free lockstep) or the run completed (otherwise),
+/// 1 a mismatch, 2 bad arguments, 4 bus error / ECU gone.
+#define _GNU_SOURCE
+#include "seat_ecu.h"
+#include "sil_link.h"
+
+#include <inttypes.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+    int n_cmd;
+} ref_io_t;
+
+static bool ref_send(void *user, const seat_can_frame_t *frame) {
+    ref_io_t *io = (ref_io_t *)user;
+    if (frame->id == SEAT_CAN_ID_DAMPER_CMD) {
+        io->n_cmd++;
+    }
+    return true;
+}
+static void ref_damper(void *user, uint16_t c) {
+    (void)user;
+    (void)c;
+}
+
+int main(int argc, char **argv) {
+    sil_link_opts_t o;
+    memset(&o, 0, sizeof o);
+    long steps = 10000;
+    const char *stats = NULL;
+    for (int i = 1; i < argc; ++i) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (strcmp(a, "--bus") == 0 && v) {
+            o.bus_spec = v;
+            ++i;
+        } else if (strcmp(a, "--steps") == 0 && v) {
+            steps = strtol(v, NULL, 10);
+            ++i;
+        } else if (strcmp(a, "--inject") == 0 && v) {
+            o.inject = v;
+            ++i;
+        } else if (strcmp(a, "--seed") == 0 && v) {
+            o.seed = strtoull(v, NULL, 10);
+            ++i;
+        } else if (strcmp(a, "--stats") == 0 && v) {
+            stats = v;
+            ++i;
+        } else if (strcmp(a, "--realtime") == 0) {
+            o.realtime = 1;
+        } else {
+            fprintf(stderr, "usage: seat_sil_probe --bus SPEC [--steps N] [--realtime] [--inject SPEC] [--seed N] "
+                            "[--stats FILE]\n");
+            return 2;
+        }
+    }
+    if (o.bus_spec == NULL || steps < 1) {
+        fprintf(stderr, "seat_sil_probe: --bus is required and --steps must be >= 1\n");
+        return 2;
+    }
+    char err[512] = "";
+    sil_link_t *link = sil_link_open(&o, err, sizeof err);
+    if (link == NULL || sil_link_hello(link, err, sizeof err) != 0) {
+        fprintf(stderr, "seat_sil_probe: %s\n", err);
+        sil_link_close(link, NULL);
+        return 4;
+    }
+    static seat_ecu_t ref;
+    ref_io_t io = {0};
+    seat_ecu_hal_t hal = {.now_us = NULL, .send_frame = ref_send, .damper_set = ref_damper, .watchdog_kick = NULL,
+                          .user = &io};
+    (void)seat_ecu_init(&ref, &hal, NULL);
+    long mismatches = 0, misses = 0;
+    int64_t t_start = sil_now_ns();
+    int rc = 0;
+    for (long k = 1; k <= steps; ++k) {
+        double t = (double)k * 1e-3;
+        int32_t defl_um = (int32_t)lround(8000.0 * sin(2.0 * M_PI * 1.5 * t) + 2000.0 * sin(2.0 * M_PI * 7.0 * t));
+        seat_can_frame_t f;
+        seat_sensor_frame_build(&f, defl_um, (uint16_t)(k & 0xFFFF), (uint8_t)(k % 15));
+        sil_link_result_t r;
+        if (sil_link_step(link, k, &f, &r, err, sizeof err) != 0) {
+            fprintf(stderr, "seat_sil_probe: step %ld: %s\n", k, err);
+            rc = 4;
+            break;
+        }
+        seat_ecu_on_frame(&ref, &f);
+        seat_ecu_tick(&ref);
+        if (!r.fresh) {
+            misses++;
+        }
+        if (!o.realtime && o.inject == NULL && (r.c_semi_q4 != seat_ecu_c_semi_q4(&ref) || !r.fresh)) {
+            if (mismatches < 5) {
+                fprintf(stderr, "seat_sil_probe: step %ld: bus command %u (fresh %d), in-process %u\n", k,
+                        (unsigned)r.c_semi_q4, r.fresh, (unsigned)seat_ecu_c_semi_q4(&ref));
+            }
+            mismatches++;
+        }
+    }
+    double wall = (double)(sil_now_ns() - t_start) * 1e-9;
+    sil_link_stats_t st;
+    sil_link_get_stats(link, &st);
+    sil_link_close(link, stats);
+    printf("seat_sil_probe: bus=%s mode=%s steps=%ld wall_s=%.3f rtf=%.1f misses=%ld mismatches=%ld "
+           "cmd_rejected=%" PRIu64 "\n",
+           o.bus_spec, o.realtime ? "realtime" : "lockstep", steps, wall, (double)steps * 1e-3 / wall, misses,
+           mismatches, st.cmd_rejected);
+    if (rc != 0) {
+        return rc;
+    }
+    return mismatches == 0 ? 0 : 1;
+}
