@@ -103,7 +103,7 @@ def format_summary(s: Summary) -> str:
         (f"PSD peak {PSD_BAND_HZ[0]:g}-{PSD_BAND_HZ[1]:g} Hz",
          f"{_fmt(s.psd_peak_m2ps3)} (m/s^2)^2/Hz at {s.psd_peak_hz:.3f} Hz (resolution {s.psd_resolution_hz:g} Hz)"),
         ("comfort (ISO 2631-1 Annex C)", s.comfort),
-        (f"A({s.exposure_hours:g} h -> 8 h), EU 2002/44/EC",
+        (f"A(8) for {s.exposure_hours:g} h/day, EU 2002/44/EC",
          f"{_fmt(s.a8_mps2)} m/s^2: {s.a8_status} (action {iso2631.EU_ACTION_VALUE_MPS2}, "
          f"limit {iso2631.EU_LIMIT_VALUE_MPS2})"),
         ("SEAT factor (ISO 10326-1)", f"{_fmt(s.seat_factor, 3)} (floor a_w {_fmt(s.floor_a_w_mps2)} m/s^2)"),

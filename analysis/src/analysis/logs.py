@@ -198,7 +198,7 @@ def iter_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL,
                 bad = ~np.isfinite(chunk[c])
                 if bad.any():
                     i = int(np.flatnonzero(bad)[0])
-                    raise LogError(p, f"column {c} is {chunk[c][i]!r} (must be a finite number)",
+                    raise LogError(p, f"column {c} is {chunk[c][i]} (must be a finite number)",
                                    header_line + 1 + row0 + i)
             t = chunk["t_s"]
             tt = t if t_prev is None else np.concatenate([[t_prev], t])
@@ -207,7 +207,7 @@ def iter_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL,
             nonmono = np.flatnonzero(dt <= 0)
             if nonmono.size:
                 k = int(nonmono[0])
-                raise LogError(p, f"time t_s={tt[k + 1]!r} does not increase (previous {tt[k]!r})",
+                raise LogError(p, f"time t_s={tt[k + 1]:.9g} does not increase (previous {tt[k]:.9g})",
                                header_line + 1 + row0 + k + 1 - off)
             if dt_nom is None:
                 if dt.size == 0:      # a one-row first batch: wait for more
