@@ -10,10 +10,6 @@ target_compile_definitions(fuzzy_tests PRIVATE
   FUZZY_FCL_PATH="${PROJECT_SOURCE_DIR}/firmware/config/seat_fuzzy.fcl"
   FUZZY_FLL_PATH="${PROJECT_SOURCE_DIR}/firmware/config/seat_fuzzy.fll"
   FUZZYLITE_CLI="${FUZZYLITE_CLI}")
-if(SEAT_SANITIZE)
-  # the sanitizer build is ~10x slower: a coarser (still dense, coprime) stride for the int16 sweep
-  target_compile_definitions(fuzzy_tests PRIVATE FUZZY_SWEEP_STRIDE=241)
-endif()
 gtest_discover_tests(fuzzy_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS fuzzy)
 
 # Generated tables / exports must match the FCL (tools/fuzzygen --check exits 1 when stale).

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,8 +27,11 @@ std::string slurp(const std::string &p) {
 TEST(FuzzyOracle, FuzzyliteAgreesWithinOneNspm) {
   std::string fll = slurp(FUZZY_FLL_PATH);
   ASSERT_FALSE(fll.empty()) << FUZZY_FLL_PATH;
-  fll = std::regex_replace(fll, std::regex(R"(defuzzifier: Centroid \d+)"),
-                           "defuzzifier: Centroid " + std::to_string(kResolution));
+  const std::string key = "defuzzifier: Centroid ";
+  const size_t at = fll.find(key);
+  ASSERT_NE(at, std::string::npos);
+  const size_t eol = fll.find('\n', at);
+  fll.replace(at, eol - at, key + std::to_string(kResolution));
   const std::string dir = ::testing::TempDir();
   const std::string fll_path = dir + "/fuzzy_oracle.fll", fld_path = dir + "/fuzzy_oracle_in.fld";
   std::ofstream(fll_path) << fll;

@@ -3,7 +3,7 @@
 
 #include <fstream>
 #include <random>
-#include <regex>
+#include <vector>
 #include <sstream>
 #include <string>
 
@@ -34,7 +34,7 @@ TEST(FuzzyRules, GeneratedTableEqualsTab2) {
 }
 
 TEST(FuzzyRules, GeneratedTableEqualsTheFcl) {
-  // Read the 25 rules straight from the FCL text (a plain regex, independent of tools/fuzzygen).
+  // Read the 25 rules straight from the FCL text (plain tokenising, independent of tools/fuzzygen).
   std::ifstream in(FUZZY_FCL_PATH);
   ASSERT_TRUE(in) << FUZZY_FCL_PATH;
   std::stringstream ss;
@@ -42,15 +42,27 @@ TEST(FuzzyRules, GeneratedTableEqualsTheFcl) {
   const std::string text = ss.str();
   static const char *const kIn[5] = {"NB", "NS", "Z", "PS", "PB"};
   static const char *const kOut[5] = {"S", "MS", "M", "MB", "B"};
-  const std::regex re(R"(RULE\s+\d+\s*:\s*IF\s+e\s+IS\s+(\w+)\s+AND\s+ec\s+IS\s+(\w+)\s+THEN\s+c_semi\s+IS\s+(\w+)\s*;)");
+  // Tokenise "RULE n : IF e IS a AND ec IS b THEN c_semi IS c ;" (no std::regex: GCC 12 + ASan warns in it).
+  std::string flat;
+  for (char ch : text) flat += (ch == ';' || ch == ':') ? std::string(" ") + ch + " " : std::string(1, ch);
+  std::istringstream tok(flat);
+  std::vector<std::string> w;
+  for (std::string t; tok >> t;) w.push_back(t);
   int seen[5][5] = {};
   int n = 0;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it, ++n) {
-    const int i = term_index((*it)[1], kIn), j = term_index((*it)[2], kIn), o = term_index((*it)[3], kOut);
+  for (size_t k = 0; k + 15 < w.size(); ++k) {
+    if (w[k] != "RULE" || w[k + 2] != ":" || w[k + 3] != "IF") continue;
+    ASSERT_EQ(w[k + 4], "e");
+    ASSERT_EQ(w[k + 8], "ec");
+    ASSERT_EQ(w[k + 11], "THEN");
+    ASSERT_EQ(w[k + 12], "c_semi");
+    ASSERT_EQ(w[k + 15], ";");
+    const int i = term_index(w[k + 6], kIn), j = term_index(w[k + 10], kIn), o = term_index(w[k + 14], kOut);
     ASSERT_GE(i, 0);
     ASSERT_GE(j, 0);
     ASSERT_GE(o, 0);
     ++seen[j][i];
+    ++n;
     EXPECT_EQ(fuzzy_rule[j][i], o) << "FCL rule e=" << kIn[i] << " ec=" << kIn[j];
   }
   EXPECT_EQ(n, 25);
