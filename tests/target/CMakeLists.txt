@@ -35,3 +35,14 @@ if(TARGET seat_ecu_app)
             --host-exe $<TARGET_FILE:seat_target_app_host> --gen-exe $<TARGET_FILE:seat_target_gen_script>)
   set_tests_properties(target.emu_app_bitexact PROPERTIES TIMEOUT 180 LABELS "target;emulator")
 endif()
+
+# The STM32F405 bxCAN driver on the host against fake register blocks (what the driver writes).
+if(TARGET seat_protocol)
+  add_executable(test_target_bxcan test_bxcan.cpp ${CMAKE_SOURCE_DIR}/firmware/port/stm32f405/can_bxcan.c)
+  target_include_directories(test_target_bxcan PRIVATE ${CMAKE_SOURCE_DIR}/firmware/port/stm32f405)
+  target_compile_definitions(test_target_bxcan PRIVATE STM32_REGS_FAKE=1)
+  target_link_libraries(test_target_bxcan PRIVATE seat_protocol GTest::gtest_main)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/firmware/port/stm32f405/can_bxcan.c PROPERTIES
+    COMPILE_OPTIONS "-Wconversion;-Wsign-conversion;-Wshadow;-Wstrict-prototypes;-Wmissing-prototypes")
+  gtest_discover_tests(test_target_bxcan TEST_PREFIX "target." PROPERTIES LABELS "target")
+endif()

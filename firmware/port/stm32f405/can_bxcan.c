@@ -113,7 +113,8 @@ void can_stop(void) {
 const bxcan_stats_t *can_stats(void) { return &g_can.stats; }
 
 void CAN1_RX0_IRQHandler(void) {
-  while ((CAN1->RF0R & CAN_RF0R_FMP0_MASK) != 0u) {
+  /* At most the FIFO depth (3) per interrupt: bounded time even if the FIFO refills meanwhile. */
+  for (uint32_t budget = 3u; budget != 0u && (CAN1->RF0R & CAN_RF0R_FMP0_MASK) != 0u; --budget) {
     const can_rx_mailbox_t *m = &CAN1->RX[0];
     const uint32_t rir = m->RIR, rdtr = m->RDTR, lo = m->RDLR, hi = m->RDHR;
     CAN1->RF0R = CAN_RF0R_RFOM0;  /* release the FIFO slot */

@@ -21,6 +21,10 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /// A classic CAN data frame (11-bit ID).
 typedef struct {
   uint32_t id;      ///< 11-bit standard identifier, 0..0x7FF
@@ -68,5 +72,9 @@ const bxcan_stats_t *can_stats(void);
 void CAN1_TX_IRQHandler(void);
 void CAN1_RX0_IRQHandler(void);
 void CAN1_SCE_IRQHandler(void);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -13,6 +13,17 @@
 
 #define REG volatile uint32_t
 
+#ifdef __cplusplus
+#define STM32_STATIC_ASSERT static_assert /* the host tests include this header from C++ */
+extern "C" {
+#else
+#define STM32_STATIC_ASSERT _Static_assert
+#ifdef __cplusplus
+}
+#endif
+
+#endif
+
 /// Reset and clock control (RM0090 §7.3).
 typedef struct {
   REG CR, PLLCFGR, CFGR, CIR, AHB1RSTR, AHB2RSTR, AHB3RSTR, RES0, APB1RSTR, APB2RSTR, RES1[2];
@@ -173,6 +184,7 @@ extern nvic_regs_t stm32_fake_nvic;
 #define GPIOB (&stm32_fake_gpiob)
 #define CAN1 (&stm32_fake_can1)
 #define NVIC (&stm32_fake_nvic)
+
 #endif
 
 /// Enable interrupt @p irq at priority @p prio (0 = highest, 15 = lowest).
@@ -182,20 +194,24 @@ static inline void nvic_enable(uint32_t irq, uint32_t prio) {
 }
 
 /* Layout checks against RM0090 offsets. */
-_Static_assert(offsetof(rcc_regs_t, AHB1ENR) == 0x30, "RCC AHB1ENR");
-_Static_assert(offsetof(rcc_regs_t, APB1ENR) == 0x40, "RCC APB1ENR");
-_Static_assert(offsetof(rcc_regs_t, CSR) == 0x74, "RCC CSR");
-_Static_assert(offsetof(gpio_regs_t, AFR) == 0x20, "GPIO AFR");
-_Static_assert(offsetof(tim_regs_t, CCR1) == 0x34, "TIM CCR1");
-_Static_assert(offsetof(tim_regs_t, DMAR) == 0x4C, "TIM DMAR");
-_Static_assert(offsetof(can_regs_t, TX) == 0x180, "CAN TX mailboxes");
-_Static_assert(offsetof(can_regs_t, RX) == 0x1B0, "CAN RX FIFO");
-_Static_assert(offsetof(can_regs_t, FMR) == 0x200, "CAN FMR");
-_Static_assert(offsetof(can_regs_t, FS1R) == 0x20C, "CAN FS1R");
-_Static_assert(offsetof(can_regs_t, FA1R) == 0x21C, "CAN FA1R");
-_Static_assert(offsetof(can_regs_t, FB) == 0x240, "CAN filter banks");
-_Static_assert(offsetof(scb_regs_t, SHCSR) == 0x24, "SCB SHCSR");
-_Static_assert(offsetof(nvic_regs_t, ICER) == 0x80, "NVIC ICER");
-_Static_assert(offsetof(nvic_regs_t, IPR) == 0x300, "NVIC IPR");
+STM32_STATIC_ASSERT(offsetof(rcc_regs_t, AHB1ENR) == 0x30, "RCC AHB1ENR");
+STM32_STATIC_ASSERT(offsetof(rcc_regs_t, APB1ENR) == 0x40, "RCC APB1ENR");
+STM32_STATIC_ASSERT(offsetof(rcc_regs_t, CSR) == 0x74, "RCC CSR");
+STM32_STATIC_ASSERT(offsetof(gpio_regs_t, AFR) == 0x20, "GPIO AFR");
+STM32_STATIC_ASSERT(offsetof(tim_regs_t, CCR1) == 0x34, "TIM CCR1");
+STM32_STATIC_ASSERT(offsetof(tim_regs_t, DMAR) == 0x4C, "TIM DMAR");
+STM32_STATIC_ASSERT(offsetof(can_regs_t, TX) == 0x180, "CAN TX mailboxes");
+STM32_STATIC_ASSERT(offsetof(can_regs_t, RX) == 0x1B0, "CAN RX FIFO");
+STM32_STATIC_ASSERT(offsetof(can_regs_t, FMR) == 0x200, "CAN FMR");
+STM32_STATIC_ASSERT(offsetof(can_regs_t, FS1R) == 0x20C, "CAN FS1R");
+STM32_STATIC_ASSERT(offsetof(can_regs_t, FA1R) == 0x21C, "CAN FA1R");
+STM32_STATIC_ASSERT(offsetof(can_regs_t, FB) == 0x240, "CAN filter banks");
+STM32_STATIC_ASSERT(offsetof(scb_regs_t, SHCSR) == 0x24, "SCB SHCSR");
+STM32_STATIC_ASSERT(offsetof(nvic_regs_t, ICER) == 0x80, "NVIC ICER");
+STM32_STATIC_ASSERT(offsetof(nvic_regs_t, IPR) == 0x300, "NVIC IPR");
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
