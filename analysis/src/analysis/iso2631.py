@@ -248,7 +248,7 @@ class WeightedStats:
         self.n += a.size
         self._s2_w += float(np.sum(sq))
         self._s4_w += float(np.sum(sq * sq))
-        self._s2_raw += float(np.dot(a, a))
+        self._s2_raw += float(np.sum(a * a))   # not np.dot: BLAS threads cost ms per call on a busy machine
         if a.size:
             self._peak_w = max(self._peak_w, float(np.max(np.abs(aw))))
             ext = np.concatenate([self._tail, sq])
@@ -299,7 +299,7 @@ def _stats(acc_mps2, fs_hz: float, weighting: str | None, tau_s: float = 1.0) ->
 def rms(x) -> float:
     """Plain RMS sqrt(mean(x^2)) of a signal (same unit as `x`)."""
     a = _check_signal(x, "signal")
-    return math.sqrt(float(np.dot(a, a)) / a.size)
+    return math.sqrt(float(np.sum(a * a)) / a.size)
 
 
 def a_w(acc_mps2, fs_hz: float, weighting: str | None = "Wk") -> float:

@@ -41,8 +41,8 @@ PLANT_STATE_CHANNEL = "SEAT_PLANT_STATE"
 
 #: Allowed relative deviation of each time step from the nominal one.
 DT_REL_TOL = 0.01
-#: Rows per chunk when streaming a CSV (bytes per pyarrow block; ~ 100 k rows of 9 columns).
-_BLOCK_BYTES = 8 << 20
+#: Bytes per pyarrow block when streaming a CSV (~ 12 k rows of 9 columns).
+_BLOCK_BYTES = 1 << 20
 
 _LCM_SYNC = b"\xed\xa1\xda\x01"
 
@@ -170,17 +170,30 @@ def iter_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL,
     if unknown:
         raise LogError(p, f"no column(s) {', '.join(unknown)} in the header", header_line)
 
+    # A Python file object as the source: with a path, pyarrow's read-ahead grows with the file (~300 MB pool
+    # for a 1-hour log); through a file object its pool stays at a few MB (tools/bench analysis).
+    fh = open(p, "rb")
     try:
         reader = pacsv.open_csv(
-            p,
+            fh,
             read_options=pacsv.ReadOptions(skip_rows=header_line - 1, block_size=block_bytes),
             convert_options=pacsv.ConvertOptions(column_types={c: pa.float64() for c in want},
                                                  include_columns=want, strings_can_be_null=False),
         )
     except pa.ArrowInvalid as e:
+        fh.close()
         if "Empty CSV file" in str(e):
             raise LogError(p, "no data rows after the header", header_line) from None
         raise _locate_bad_line(p, names, header_line, want) from None
+    try:
+        yield from _validated_batches(p, reader, want, names, header_line, rel_tol)
+    finally:
+        reader.close()
+        fh.close()
+
+
+def _validated_batches(p, reader, want, names, header_line, rel_tol):
+    import pyarrow as pa
 
     row0 = 0                 # rows yielded so far
     t_prev = None
