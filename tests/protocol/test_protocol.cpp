@@ -40,6 +40,30 @@ TEST(ProtocolCrc, AutosarSaeJ1850Table) {
   EXPECT_EQ(seat_crc8_j1850(nullptr, 0), 0x00);  // init 0xFF xor-out 0xFF of nothing
 }
 
+// Table-driven implementation vs a bitwise reference written here from the definition (poly 0x1D,
+// init 0xFF, xor-out 0xFF, MSB first) on seeded random buffers of every length 0…64.
+uint8_t crc8_bitwise_reference(const uint8_t *p, size_t n) {
+  uint8_t c = 0xFF;
+  for (size_t i = 0; i < n; ++i) {
+    c ^= p[i];
+    for (int b = 0; b < 8; ++b) c = (c & 0x80) ? static_cast<uint8_t>((c << 1) ^ 0x1D) : static_cast<uint8_t>(c << 1);
+  }
+  return static_cast<uint8_t>(c ^ 0xFF);
+}
+
+TEST(ProtocolCrc, TableDrivenEqualsBitwiseDefinition) {
+  std::mt19937 rng(1);
+  for (int rep = 0; rep < 200; ++rep) {
+    std::vector<uint8_t> buf(static_cast<size_t>(rep % 65));
+    for (auto &b : buf) b = static_cast<uint8_t>(rng());
+    ASSERT_EQ(seat_crc8_j1850(buf.data(), buf.size()), crc8_bitwise_reference(buf.data(), buf.size()));
+  }
+  for (int v = 0; v < 256; ++v) {
+    const uint8_t b = static_cast<uint8_t>(v);
+    ASSERT_EQ(seat_crc8_j1850(&b, 1), crc8_bitwise_reference(&b, 1)) << v;
+  }
+}
+
 TEST(ProtocolCrc, E2eCrcFoldsDataIdLowThenHighThenBytes1to7) {
   uint8_t data[8] = {0xAA, 1, 2, 3, 4, 5, 6, 7};
   const uint8_t buf[9] = {0x01, 0x5E, 1, 2, 3, 4, 5, 6, 7};
