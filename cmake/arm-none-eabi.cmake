@@ -5,7 +5,7 @@
 # - Thumb-2, soft-float ABI: the control path is fixed point, so the FPU stays off and exception entry
 #   never stacks FP context (keeps the worst-case stack small and predictable).
 # - -ffunction-sections/-fdata-sections + --gc-sections: only what is called ends up in the image.
-# - -fstack-usage (.su) and -fcallgraph-info=su (.ci): tools/stack_report computes the worst-case stack.
+# - -fstack-usage (.su): tools/stack_report computes the worst-case stack with the call graph of the image.
 # - --specs=nano.specs: newlib-nano for the few libc helpers (memcpy/memset) the compiler may emit.
 # - No newlib start-up code (-nostartfiles): every port owns its vector table and Reset_Handler.
 set(CMAKE_SYSTEM_NAME Generic)
@@ -24,7 +24,7 @@ set(CMAKE_SIZE         ${_tcdir}/${_tc}size    CACHE FILEPATH "size for the firm
 set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 
 set(SEAT_ARM_CPU_FLAGS "-mcpu=cortex-m4 -mthumb -mfloat-abi=soft")
-set(CMAKE_C_FLAGS_INIT   "${SEAT_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections -fstack-usage -fcallgraph-info=su -fno-common")
+set(CMAKE_C_FLAGS_INIT   "${SEAT_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections -fstack-usage -fno-common")
 set(CMAKE_CXX_FLAGS_INIT "${SEAT_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections -fstack-usage -fno-exceptions -fno-rtti")
 set(CMAKE_ASM_FLAGS_INIT "${SEAT_ARM_CPU_FLAGS}")
 set(CMAKE_EXE_LINKER_FLAGS_INIT "${SEAT_ARM_CPU_FLAGS} --specs=nano.specs -nostartfiles -Wl,--gc-sections -Wl,--print-memory-usage")
