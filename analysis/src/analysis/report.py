@@ -46,20 +46,37 @@ def _envelope(t: np.ndarray, y: np.ndarray, max_points: int = 40000):
     return np.repeat(tb, 2), np.column_stack([yb.min(axis=1), yb.max(axis=1)]).ravel()
 
 
-def figure_time_series(ss: list[Summary]):
-    """Seat acceleration vs time, one panel per log, shared axes."""
-    fig, axes = plt.subplots(len(ss), 1, figsize=(10, 1.7 + 1.5 * len(ss)), sharex=True, sharey=True,
-                             squeeze=False)
-    for i, (s, ax) in enumerate(zip(ss, axes[:, 0])):
+def figure_time_series(ss: list[Summary], zoom_s: float = 2.0):
+    """Seat acceleration vs time, one row per log: the whole record (min/max envelope) and a `zoom_s` detail
+    from the middle of the record; shared axes so the logs compare at a glance."""
+    fig, axes = plt.subplots(len(ss), 2, figsize=(11, 1.7 + 1.5 * len(ss)), sharey=True, squeeze=False,
+                             gridspec_kw={"width_ratios": [3, 1]})
+    t_mid = min(0.5 * (s.t_s[0] + s.t_s[-1]) for s in ss)
+    z0, z1 = t_mid - zoom_s / 2, t_mid + zoom_s / 2
+    for i, s in enumerate(ss):
+        c = _COLORS[i % len(_COLORS)]
+        ax, axz = axes[i]
         t, y = _envelope(s.t_s, s.seat_acc_mps2)
-        ax.plot(t, y, lw=0.5, color=_COLORS[i % len(_COLORS)])
+        ax.plot(t, y, lw=0.5, color=c)
+        ax.axvspan(z0, z1, color="k", alpha=0.08, lw=0)
         ax.set_ylabel("m/s²")
-        ax.text(0.005, 0.95, f"{s.label}: a_w = {s.a_w_mps2:.3f} m/s², peak |a_w(t)| = "
-                             f"{s.crest_factor * s.a_w_mps2:.2f} m/s²",
-                transform=ax.transAxes, va="top", fontsize=8.5,
-                bbox=dict(facecolor="white", alpha=0.8, lw=0))
-        ax.grid(alpha=0.3)
+        ax.text(0.005, 0.95, f"{s.label}: a_w = {s.a_w_mps2:.3f} m/s², RMS = {s.rms_mps2:.3f} m/s², "
+                             f"peak |a_w(t)| = {s.crest_factor * s.a_w_mps2:.2f} m/s²",
+                transform=ax.transAxes, va="top", fontsize=8.5, bbox=dict(facecolor="white", alpha=0.8, lw=0))
+        m = (s.t_s >= z0) & (s.t_s <= z1)
+        axz.plot(s.t_s[m], s.seat_acc_mps2[m], lw=0.7, color=c)
+        axz.set_xlim(z0, z1)
+        for a in (ax, axz):
+            a.grid(alpha=0.3)
+        if i < len(ss) - 1:
+            ax.tick_params(labelbottom=False)
+            axz.tick_params(labelbottom=False)
+    t_lo = min(s.t_s[0] for s in ss)
+    t_hi = max(s.t_s[-1] for s in ss)
+    for ax in axes[:, 0]:
+        ax.set_xlim(t_lo, t_hi)
     axes[-1, 0].set_xlabel("time t (s)")
+    axes[-1, 1].set_xlabel(f"time t (s), {zoom_s:g} s detail (shaded)")
     fig.suptitle("Driver seat vertical acceleration (unweighted)", fontsize=11)
     fig.tight_layout()
     return fig
