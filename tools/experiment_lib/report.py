@@ -124,7 +124,7 @@ def _plots(cols: dict, pp: dict, sweeps: dict) -> dict:
     out["psd"] = _png(fig)
 
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    names = [s for s in SEATS if pp.get(s)]
+    names = [s for s in SEATS if (pp.get(s) or {}).get("a_w_mps2") is not None]
     vals = [pp[s]["a_w_mps2"] for s in names]
     ax.bar([SEAT_NAME[s] for s in names], vals, color=[colours[s] for s in names])
     for i, v in enumerate(vals):

@@ -110,7 +110,7 @@ def execute(run: Run, run_id: str, plant: str | None = None, sil: str | None = N
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s,
                               stdin=subprocess.DEVNULL, env=dict(os.environ))
-        rc, err = proc.returncode, proc.stderr
+        rc, err = proc.returncode, (proc.stderr or "") + (proc.stdout or "")
         if keep_dir:
             (work / "run.log").write_text("$ " + " ".join(cmd) + "\n" + proc.stdout + proc.stderr)
     except subprocess.TimeoutExpired as e:
