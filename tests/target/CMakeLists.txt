@@ -46,3 +46,9 @@ if(TARGET seat_protocol)
     COMPILE_OPTIONS "-Wconversion;-Wsign-conversion;-Wshadow;-Wstrict-prototypes;-Wmissing-prototypes")
   gtest_discover_tests(test_target_bxcan TEST_PREFIX "target." PROPERTIES LABELS "target")
 endif()
+
+# The MCU image itself on qemu's STM32F405 SoC model (netduinoplus2): boot path and failsafe PWM.
+add_test(NAME target.stm32_boot_failsafe
+  COMMAND ${SEAT_PYTHON} ${_drv} stm32boot --image-dir ${SEAT_TARGET_IMAGE_DIR}
+          --source-dir ${CMAKE_SOURCE_DIR} --work ${_work}/stm32boot --timeout 60)
+set_tests_properties(target.stm32_boot_failsafe PROPERTIES TIMEOUT 120 LABELS "target;emulator")

@@ -7,6 +7,8 @@ this (host) build over the same input, and compares the outputs bit for bit:
 ``app``    test image 2: the application through a scripted frame sequence (normal samples, timeout,
            recovery, bad CRC/DLC/counter, implausible samples); the command and status frames are also
            decoded with cantools from the DBC and checked for E2E validity and scenario coverage;
+``stm32boot``  the MCU image on qemu's STM32F405 model (netduinoplus2): vector table, start-up, failsafe
+           damper PWM before the clocks, failsafe path when the clock tree does not come up;
 ``harness``  the runner itself: a hung image is killed by the timeout and reported, an image's exit
            status (SYS_EXIT_EXTENDED) reaches the caller.
 
@@ -229,9 +231,82 @@ def mode_harness(o: argparse.Namespace) -> None:
     print("harness: exit statuses 3 and 2 reached the caller (SYS_EXIT_EXTENDED)")
 
 
+STM32_GDB = r"""
+import gdb, json
+gdb.execute("set pagination off")
+gdb.execute("target remote localhost:%(port)d")
+r = {"pc0": int(gdb.parse_and_eval("$pc")), "sp0": int(gdb.parse_and_eval("$sp")),
+     "reset": int(gdb.parse_and_eval("(unsigned)&Reset_Handler")) & ~1,
+     "estack": int(gdb.parse_and_eval("(unsigned)&_estack"))}
+gdb.Breakpoint("*main", internal=True)
+gdb.Breakpoint("*port_fault_failsafe", internal=True)
+gdb.execute("continue", to_string=True)
+r["stop1"] = int(gdb.parse_and_eval("$pc"))
+r["main"] = int(gdb.parse_and_eval("(unsigned)&main")) & ~1
+gdb.execute("continue", to_string=True)
+r["stop2"] = int(gdb.parse_and_eval("$pc"))
+r["failsafe"] = int(gdb.parse_and_eval("(unsigned)&port_fault_failsafe")) & ~1
+r["caller"] = int(gdb.parse_and_eval("$lr")) & ~1
+for name, addr in (("ccr1", 0x40000434), ("arr", 0x4000042C), ("ccer", 0x40000420), ("cr1", 0x40000400)):
+    r[name] = int(gdb.parse_and_eval("*(unsigned *)%%d" %% addr))
+r["boot_clock"] = int(gdb.parse_and_eval("*(unsigned char *)&g_port_boot"))
+open("%(out)s", "w").write(json.dumps(r))
+gdb.execute("kill")
+"""
+
+
+def mode_stm32boot(o: argparse.Namespace) -> None:
+    """The MCU image seat_ecu.elf on qemu's STM32F405 SoC model (-M netduinoplus2). That model has no
+    clock tree (RCC reads 0), CAN, TIM6 or IWDG, so the image cannot run its loop there; what it proves
+    on the real image: qemu takes SP/PC from the vector table at 0x08000000, Reset_Handler reaches main,
+    the damper PWM (TIM3, modelled) is set to the failsafe duty BEFORE the clocks are touched, and the
+    clock failure ends in the failsafe path (port_fault_failsafe called from main)."""
+    import json
+    import socket
+
+    image = o.image_dir / "seat_ecu.elf"
+    check_image(image, o.source_dir)
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    q = subprocess.Popen([QEMU, "-M", "netduinoplus2", "-nographic", "-monitor", "none", "-serial", "none", "-S",
+                          "-gdb", f"tcp:127.0.0.1:{port}", "-kernel", str(image)],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        script, out = o.work / "boot.py", o.work / "boot.json"
+        out.unlink(missing_ok=True)
+        script.write_text(STM32_GDB % {"port": port, "out": out})
+        try:
+            subprocess.run(["gdb-multiarch", "-q", "-batch", "-nx", "-x", str(script), str(image)],
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=o.timeout)
+        except subprocess.TimeoutExpired:
+            raise TestFailure(f"seat_ecu.elf on netduinoplus2 did not reach main/failsafe in {o.timeout} s")
+        if not out.is_file():
+            raise TestFailure("gdb session failed (no result file)")
+        r = json.loads(out.read_text())
+    finally:
+        q.kill()
+        q.wait()
+    checks = [
+        (r["pc0"] == r["reset"], f"initial PC 0x{r['pc0']:08x} is Reset_Handler 0x{r['reset']:08x}"),
+        (r["sp0"] == r["estack"], f"initial SP 0x{r['sp0']:08x} is _estack 0x{r['estack']:08x}"),
+        (r["stop1"] == r["main"], "Reset_Handler reached main"),
+        (r["stop2"] == r["failsafe"], "main reached port_fault_failsafe (no clock tree in the model)"),
+        (r["boot_clock"] == 2, f"g_port_boot.clock = {r['boot_clock']} (2 = BOARD_CLOCK_FAILED)"),
+        (r["arr"] == 4199, f"TIM3 ARR = {r['arr']} (4200-count PWM period)"),
+        (r["ccr1"] == 2100, f"TIM3 CCR1 = {r['ccr1']} (failsafe 800 N*s/m -> (12800-1600)*3/16 = 2100)"),
+        (r["ccer"] & 1 == 1 and r["cr1"] & 1 == 1, "TIM3 channel 1 output and counter enabled"),
+    ]
+    bad = [m for ok, m in checks if not ok]
+    if bad:
+        raise TestFailure("stm32 boot: " + "; ".join(bad))
+    for _, m in checks:
+        print(f"stm32boot: {m}: ok")
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("mode", choices=["fuzzy", "app", "harness"])
+    p.add_argument("mode", choices=["fuzzy", "app", "harness", "stm32boot"])
     p.add_argument("--image-dir", type=Path, required=True, help="build/cortex-m4/bin")
     p.add_argument("--source-dir", type=Path, required=True)
     p.add_argument("--work", type=Path, required=True, help="scratch directory (created)")
@@ -241,7 +316,7 @@ def main(argv: list[str] | None = None) -> int:
     o = p.parse_args(argv)
     o.work.mkdir(parents=True, exist_ok=True)
     try:
-        {"fuzzy": mode_fuzzy, "app": mode_app, "harness": mode_harness}[o.mode](o)
+        {"fuzzy": mode_fuzzy, "app": mode_app, "harness": mode_harness, "stm32boot": mode_stm32boot}[o.mode](o)
     except TestFailure as exc:
         print(f"FAIL ({o.mode}): {exc}", file=sys.stderr)
         return 1

@@ -4,9 +4,10 @@
 
 #include "stm32f4_regs.h"
 
-#define HSE_SPINS 100000u
+#define HSE_SPINS 100000u /* > 2 ms at 16 MHz: crystals start in ~1..2 ms */
+#define PLL_SPINS 100000u /* the PLL locks in < 0.2 ms */
 
-bool board_clock_init(void) {
+board_clock_t board_clock_init(void) {
   RCC->APB1ENR |= RCC_APB1ENR_PWREN;
   PWR->CR |= PWR_CR_VOS;  /* voltage scale 1: needed above 144 MHz */
 
@@ -19,12 +20,14 @@ bool board_clock_init(void) {
   const uint32_t m = hse ? 8u : 16u, n = 336u, p = 2u, q = 7u;
   RCC->PLLCFGR = m | (n << 6) | (((p / 2u) - 1u) << 16) | (q << 24) | (hse ? RCC_PLLCFGR_SRC_HSE : 0u);
   RCC->CR |= RCC_CR_PLLON;
-  while ((RCC->CR & RCC_CR_PLLRDY) == 0u) {}
+  for (i = 0; i < PLL_SPINS && (RCC->CR & RCC_CR_PLLRDY) == 0u; ++i) {}
+  if ((RCC->CR & RCC_CR_PLLRDY) == 0u) { return BOARD_CLOCK_FAILED; }
 
   FLASH_R->ACR = FLASH_ACR_LATENCY_5WS | FLASH_ACR_PRFTEN | FLASH_ACR_ICEN | FLASH_ACR_DCEN;
   RCC->CFGR = RCC_CFGR_PPRE1_DIV4 | RCC_CFGR_PPRE2_DIV2 | RCC_CFGR_SW_PLL;
-  while ((RCC->CFGR & RCC_CFGR_SWS_MASK) != RCC_CFGR_SWS_PLL) {}
-  return hse;
+  for (i = 0; i < PLL_SPINS && (RCC->CFGR & RCC_CFGR_SWS_MASK) != RCC_CFGR_SWS_PLL; ++i) {}
+  if ((RCC->CFGR & RCC_CFGR_SWS_MASK) != RCC_CFGR_SWS_PLL) { return BOARD_CLOCK_FAILED; }
+  return hse ? BOARD_CLOCK_HSE : BOARD_CLOCK_HSI;
 }
 
 uint32_t board_damper_counts(uint16_t c_semi_q4) {
@@ -77,7 +80,7 @@ void board_watchdog_start(void) {
   IWDG->KR = IWDG_KEY_UNLOCK;
   IWDG->PR = 1u;               /* /8 */
   IWDG->RLR = 40u - 1u;
-  while (IWDG->SR != 0u) {}    /* PVU/RVU: the new values reached the LSI domain */
+  for (uint32_t i = 0; i < 100000u && IWDG->SR != 0u; ++i) {}  /* PVU/RVU: values reached the LSI domain */
   IWDG->KR = IWDG_KEY_RELOAD;
 }
 

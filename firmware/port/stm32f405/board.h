@@ -20,8 +20,15 @@
 /// period BOARD_DAMPER_PWM_PERIOD timer counts of 1/84 MHz.
 #define BOARD_DAMPER_PWM_PERIOD 4200u
 
-/// Bring up HSE + PLL to 168 MHz. @return true on the crystal, false if it fell back to HSI.
-bool board_clock_init(void);
+/// Result of board_clock_init().
+typedef enum {
+  BOARD_CLOCK_HSE = 0,     ///< 168 MHz from the 8 MHz crystal
+  BOARD_CLOCK_HSI = 1,     ///< 168 MHz from the 16 MHz internal RC (crystal did not start)
+  BOARD_CLOCK_FAILED = 2,  ///< the PLL did not lock or the switch failed: still on HSI 16 MHz
+} board_clock_t;
+
+/// Bring up HSE + PLL to 168 MHz (HSI + PLL if the crystal does not start). Every wait is bounded.
+board_clock_t board_clock_init(void);
 
 /// Duty (timer compare counts, 0..BOARD_DAMPER_PWM_PERIOD) for a C_semi command in Q12.4.
 /// Scaling: the damper driver turns duty linearly into coil current, 0 % = the damper's off-state

@@ -7,7 +7,8 @@
 ///  - TIM6 update, 1 kHz (PORT_PRIO_TICK): drain the ring into seat_ecu_on_frame(), then seat_ecu_tick(),
 ///    which commands the damper (TIM3 PWM), sends SEAT_DAMPER_CMD (+ status at 10 Hz) and kicks the IWDG.
 ///    on_frame and tick therefore never run concurrently (the application is not re-entrant).
-/// Boot: clocks, damper PWM at the failsafe value FIRST, then application, timers, CAN, watchdog, IRQs.
+/// Boot: damper PWM at the failsafe value FIRST, clocks (failure -> failsafe + watchdog reset), then the
+/// application, CAN, timers, watchdog, interrupts.
 #include <stdint.h>
 
 #include "board.h"
@@ -23,7 +24,7 @@ static seat_ecu_t g_ecu;
 
 /// Diagnostics for a debugger: boot facts of this run.
 volatile struct {
-  uint8_t hse_ok;          ///< 1: running from the 8 MHz crystal, 0: fell back to HSI
+  uint8_t clock;           ///< board_clock_t: 0 crystal, 1 HSI fallback, 2 failed (then in failsafe)
   uint8_t can_joined;      ///< 1: bxCAN left initialisation mode at boot
   uint8_t watchdog_reset;  ///< 1: the previous reset came from the IWDG
   int8_t app_init;         ///< seat_ecu_init() return value
@@ -74,8 +75,15 @@ _Noreturn void port_fault_failsafe(void) {
 }
 
 int main(void) {
-  g_port_boot.hse_ok = board_clock_init() ? 1u : 0u;
+  /* The damper output first (still on the 16 MHz HSI: the PWM runs at 3.8 kHz until the PLL is up,
+     the duty - which is what the driver reads - is the same), then the clocks. */
   board_damper_init(PORT_FAILSAFE_C_SEMI_Q4);
+  const board_clock_t clk = board_clock_init();
+  g_port_boot.clock = (uint8_t)clk;
+  if (clk == BOARD_CLOCK_FAILED) {
+    board_watchdog_start();  /* no usable clock: failsafe, then reset and try again */
+    port_fault_failsafe();
+  }
   g_port_boot.watchdog_reset = board_reset_was_watchdog() ? 1u : 0u;
   /* Divide-by-zero traps, and the configurable faults get their own exception (same failsafe). */
   SCB->CCR |= SCB_CCR_DIV_0_TRP;
