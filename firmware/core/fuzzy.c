@@ -1,21 +1,18 @@
 /// @file fuzzy.c
 /// Fixed-point Mamdani fuzzy controller (see fuzzy.h for the interface and the Q formats).
 ///
-/// Centroid (facts Sec. 4), evaluated per output SEGMENT [c_k, c_(k+1)] of width D_k. On a segment
-/// only the falling edge of term k (clipped at wa = w_k) and the rising edge of term k+1 (clipped at
-/// wb = w_(k+1)) are non-zero; in the normalised coordinate x = (y - c_k)/D_k in [0, 1]:
-///   f(x) = min(1 - x, wa),  g(x) = min(x, wb),  aggregated = max(f, g) = f + g - min(f, g).
-/// With G(w) = 1 - (1 - w)^2, P(w) = 1 - (1 - w)^3 and, for h = min(wa, wb, 1/2), H = 1 - (1 - 2h)^2:
-///   area(f) = G(wa)/2,        moment_0(f) = P(wa)/6,
-///   area(g) = G(wb)/2,        moment_0(g) = G(wb)/2 - P(wb)/6,
-///   area(min) = H/4 (= h - h^2, a clipped tent of height 1/2), centred at x = 1/2: moment_0 = H/8.
-/// Times 24 (to stay in integers):
-///   a24 = 12 G(wa) + 12 G(wb) - 6 H                (segment area / D_k,          0 .. 18)
-///   m24 = 4 P(wa) + 12 G(wb) - 4 P(wb) - 3 H       (segment moment about c_k / D_k^2, 0 .. 9)
-/// Over the universe, with U_k = c_k - c_0:
-///   A = sum_k D_k a24_k,   M = sum_k (U_k D_k a24_k + D_k^2 m24_k),   centroid = c_0 + M / A.
-/// The end sets are right-angled at the bounds: their outer halves do not exist, which the segment
-/// decomposition gives for free (term 0 only has segment 0, term 4 only segment 3).
+/// Centroid: the exact closed form of facts Sec. 4. Output term k has centre c_k, half-widths L_k, R_k
+/// (0 at a universe bound: right-angled end sets), clip level w_k. With v = 1 - w,
+///   G(w) = 1 - v^2,  P(w) = 1 - v^3,
+///   area_k   = (L_k + R_k) G(w_k) / 2,        moment about c_k = (R_k^2 - L_k^2) P(w_k) / 6.
+/// Aggregation is max; max(a, b) = a + b - min(a, b) and only NEIGHBOURING terms overlap (Ruspini): the
+/// overlap of k and k+1 (D_k = c_(k+1) - c_k, h = min(w_k, w_(k+1), 1/2)) is a clipped tent of area
+/// D_k (h - h^2) = D_k H / 4 with H = 1 - (1 - 2h)^2, centred at the segment midpoint.
+/// With U_k = c_k - c_0 and everything times 24 (integers):
+///   A24 = sum_k (L_k + R_k) * 12 G_k                 - sum_pairs D_k * 6 H_k
+///   M24 = sum_k [U_k (L_k + R_k) * 12 G_k + (R_k^2 - L_k^2) * 4 P_k] - sum_pairs D_k (2 U_k + D_k) * 3 H_k
+///   centroid = c_0 + M24 / A24.
+/// Only terms with w_k > 0 and pairs with both w > 0 are visited (at most 4 terms and 3 pairs).
 #include "fuzzy.h"
 
 /// 1.0 in Q15.
@@ -108,59 +105,58 @@ void fuzzy_infer_q15(int16_t e_um, int16_t ec_10umps, uint16_t w_q15[FUZZY_TERMS
 
 uint16_t fuzzy_defuzzify_q4(const uint16_t w_q15[FUZZY_TERMS]) {
   const fuzzy_output_table_t *t = &fuzzy_table_out;
-  // Per term: G and P in Q26 (computed in Q30 from v = 1 - w in Q15, then >> 4 so sums fit 32 bits).
-  uint32_t g26[FUZZY_TERMS];
-  uint32_t p26[FUZZY_TERMS];
-  uint32_t wq[FUZZY_TERMS];
+  int64_t a = 0;   // A24, units q4 * Q26       (|.| < 2^48 for any spec fuzzygen accepts)
+  int64_t m = 0;   // M24, units q8 * Q26       (|partial sums| < 2^63, bound checked by fuzzygen)
+  uint32_t w_prev = 0u;
   for (unsigned k = 0; k < FUZZY_TERMS; ++k) {
     const uint32_t w = w_q15[k] > Q15_ONE ? Q15_ONE : w_q15[k];   // saturate to 1.0
-    const uint32_t v = Q15_ONE - w;                                 // 1 - w, Q15
-    const uint32_t v2 = v * v;                                      // Q30, <= 2^30
-    const uint32_t v3 = (v2 >> 15) * v;                             // Q30, <= 2^30
-    wq[k] = w;
-    g26[k] = (Q30_ONE - v2) >> 4;                                   // G = 1 - v^2, Q26
-    p26[k] = (Q30_ONE - v3) >> 4;                                   // P = 1 - v^3, Q26
-  }
-  uint64_t a = 0u;   // A, units q4 * Q26   (< 2^48)
-  uint64_t m = 0u;   // M, units q8 * Q26   (< 2^63, bound checked by fuzzygen)
-  for (unsigned k = 0; k < FUZZY_TERMS - 1u; ++k) {
-    const uint32_t wa = wq[k];
-    const uint32_t wb = wq[k + 1u];
-    if ((wa | wb) == 0u) {
-      continue;  // empty segment
+    if (w == 0u) {
+      w_prev = 0u;
+      continue;
     }
-    uint32_t h = wa < wb ? wa : wb;                    // min(wa, wb, 1/2), Q15
-    if (h > (Q15_ONE >> 1)) {
-      h = Q15_ONE >> 1;
+    // Term k: G, P in Q26, computed in Q30 from v = 1 - w (Q15); v^2, v^3 <= 2^30 fit uint32.
+    const uint32_t v = Q15_ONE - w;
+    const uint32_t v2 = v * v;
+    const uint32_t v3 = (v2 >> 15) * v;
+    const uint32_t g12 = ((Q30_ONE - v2) >> 4) * 12u;     // 12 G, Q26, <= 12 * 2^26 < 2^30
+    const int32_t p4 = (int32_t)(((Q30_ONE - v3) >> 4) * 4u);  // 4 P, Q26, <= 2^28
+    a += (int64_t)((uint64_t)t->lr_q4[k] * g12);
+    m += (int64_t)((uint64_t)t->ulr_q8[k] * g12) + (int64_t)t->rl2_q8[k] * p4;
+    if (w_prev != 0u) {
+      // Overlap of terms k-1 and k: h = min(w_(k-1), w_k, 1/2), H = 1 - (1 - 2h)^2 in Q26.
+      uint32_t h = w_prev < w ? w_prev : w;
+      if (h > (Q15_ONE >> 1)) {
+        h = Q15_ONE >> 1;
+      }
+      const uint32_t tt = Q15_ONE - 2u * h;                 // 1 - 2h, Q15 in [0, 1]
+      const uint32_t h3 = ((Q30_ONE - tt * tt) >> 4) * 3u;  // 3 H, Q26, <= 3 * 2^26
+      a -= (int64_t)((uint64_t)t->d_q4[k - 1u] * (2u * h3));
+      m -= (int64_t)((uint64_t)t->hm_q8[k - 1u] * h3);
     }
-    const uint32_t tt = Q15_ONE - 2u * h;              // 1 - 2h, Q15 in [0, 1]
-    const uint32_t h26 = (Q30_ONE - tt * tt) >> 4;     // H = 1 - (1 - 2h)^2, Q26
-    // a24 <= 18 * 2^26 < 2^31; m24 = (4 Pa + 12 Gb) - (4 Pb + 3 H) >= 0 (a moment about the left end)
-    const uint32_t a24 = 12u * (g26[k] + g26[k + 1u]) - 6u * h26;
-    const uint32_t m24 = (4u * p26[k] + 12u * g26[k + 1u]) - (4u * p26[k + 1u] + 3u * h26);
-    a += (uint64_t)t->d_q4[k] * a24;
-    m += (uint64_t)t->ud_q8[k] * a24 + (uint64_t)t->dd_q8[k] * m24;
+    w_prev = w;
   }
-  if (a == 0u) {
-    return FUZZY_OUT_DEFAULT_Q4;
+  if (a <= 0 || m <= 0) {
+    return FUZZY_OUT_DEFAULT_Q4;   // no rule fired (impossible for a Ruspini partition)
   }
   // Normalise: shift M and A right together until M < 2^31, keeping the ratio M/A (in q4).
   // After a shift M >= 2^30 and A = M / (M/A) >= 2^30 / 22400: relative rounding error < 2e-5.
-  const uint32_t top = (uint32_t)(m >> 31);   // m < 2^63 so top < 2^32
+  const uint64_t mu = (uint64_t)m;
+  const uint64_t au = (uint64_t)a;
+  const uint32_t top = (uint32_t)(mu >> 31);   // m < 2^62 so top < 2^31
   uint32_t s = 0u;
   if (top != 0u) {
 #if defined(__GNUC__)
-    s = 32u - (uint32_t)__builtin_clz(top);   // top >> s == 0
+    s = 32u - (uint32_t)__builtin_clz(top);   // (m >> s) < 2^31
 #else
     for (uint32_t x = top; x != 0u; x >>= 1) { ++s; }
 #endif
   }
-  const uint32_t m32 = (uint32_t)(m >> s);    // < 2^31
-  const uint32_t a32 = (uint32_t)(a >> s);    // <= m32 (the centroid offset is >= D_0/3 > 1 q4)
+  const uint32_t m32 = (uint32_t)(mu >> s);   // < 2^31
+  const uint32_t a32 = (uint32_t)(au >> s);   // <= m32 (the centroid offset is >= D_0/3 > 1 q4)
   if (a32 == 0u) {
     return FUZZY_OUT_DEFAULT_Q4;
   }
-  const uint32_t off = (m32 + (a32 >> 1)) / a32;   // THE division: centroid - c_0, q4, rounded
+  const uint32_t off = (m32 + (a32 >> 1)) / a32;   // THE division: centroid - c_0 in q4, rounded
   uint32_t c = (uint32_t)t->centre_q4[0] + off;
   if (c > FUZZY_OUT_MAX_Q4) {
     c = FUZZY_OUT_MAX_Q4;

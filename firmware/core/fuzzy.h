@@ -79,7 +79,7 @@ void fuzzy_infer_q15(int16_t e_um, int16_t ec_10umps, uint16_t w_q15[FUZZY_TERMS
 /// @param w_q15  clip level per output term, Q15; values above 32768 are saturated to 32768.
 /// @return centroid in Q12.4 (1/16 N*s/m), rounded to nearest, saturated to [FUZZY_OUT_MIN_Q4,
 ///         FUZZY_OUT_MAX_Q4]; if all w are 0 (impossible for a Ruspini partition) FUZZY_OUT_DEFAULT_Q4.
-/// Scaling: segment areas/moments in Q26 (x24), accumulated in uint64 (< 2^63, bound checked by
+/// Scaling: term/overlap areas and moments in Q26 (x24), accumulated in int64 (bound checked by
 /// fuzzygen); both are shifted right together until the moment fits 31 bits, then one 32/32 division.
 uint16_t fuzzy_defuzzify_q4(const uint16_t w_q15[FUZZY_TERMS]);
 

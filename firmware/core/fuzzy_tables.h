@@ -38,12 +38,15 @@ typedef struct {
   uint32_t recip_q31[4];   ///< 2^31 / segment width, rounded
 } fuzzy_input_table_t;
 
-/// The output partition, in Q12.4 relative to centre[0] (see fuzzy_defuzzify_q4()).
+/// The output partition, in Q12.4 relative to centre[0] (see fuzzy_defuzzify_q4()). Half-widths
+/// L_k = c_k - c_(k-1), R_k = c_(k+1) - c_k, with L_0 = R_4 = 0 (right-angled end sets); U_k = c_k - c_0.
 typedef struct {
   uint16_t centre_q4[5];   ///< term centres S..B, Q12.4
-  uint32_t d_q4[4];        ///< D_k = c_(k+1) - c_k, Q12.4
-  uint32_t ud_q8[4];       ///< (c_k - c_0) * D_k, Q24.8 (q4 * q4)
-  uint32_t dd_q8[4];       ///< D_k^2, Q24.8
+  uint32_t lr_q4[5];       ///< L_k + R_k, Q12.4
+  uint32_t ulr_q8[5];      ///< U_k (L_k + R_k), Q24.8 (q4 * q4)
+  int32_t rl2_q8[5];       ///< R_k^2 - L_k^2, Q24.8
+  uint32_t d_q4[4];        ///< D_k = c_(k+1) - c_k of the pair (k, k+1), Q12.4
+  uint32_t hm_q8[4];       ///< D_k (2 U_k + D_k) = 2 * (pair midpoint - c_0) * D_k, Q24.8
 } fuzzy_output_table_t;
 
 /// Partition of e (LSB 1 um).

@@ -22,3 +22,10 @@ set_tests_properties(fuzzygen_tables_fresh PROPERTIES LABELS fuzzy)
 add_test(NAME seat_fuzzy_eval_cli
          COMMAND ${SEAT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_seat_fuzzy_eval.py $<TARGET_FILE:seat_fuzzy_eval>)
 set_tests_properties(seat_fuzzy_eval_cli PROPERTIES LABELS fuzzy TIMEOUT 120)
+
+# The benchmark program behind tools/bench fuzzy (not a test): ours vs fuzzylite (libfuzzylite-dev).
+find_library(FUZZYLITE_LIB fuzzylite REQUIRED)
+add_executable(fuzzy_bench bench_fuzzy.cpp)
+target_link_libraries(fuzzy_bench PRIVATE fuzzy_core ${FUZZYLITE_LIB})
+# fuzzylite's headers trip some of our warnings
+target_compile_options(fuzzy_bench PRIVATE -Wno-unused-parameter -Wno-deprecated-declarations -Wno-overloaded-virtual)

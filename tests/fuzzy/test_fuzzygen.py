@@ -160,7 +160,8 @@ def test_other_rules_and_output_centres(tmp_path: Path):
     spec = fg.load(f)
     assert spec.rule[2][2] == 2 and spec.codes["c_semi"][1] == 7000
     t = fg.output_tables(spec.codes["c_semi"])
-    assert t["d"] == [5400, 5800, 6400, 4800] and t["ud"][1] == 5400 * 5800
+    assert t["d"] == [5400, 5800, 6400, 4800] and t["lr"] == [5400, 11200, 12200, 11200, 4800]
+    assert t["ulr"][1] == 5400 * 11200 and t["rl2"][1] == 5800**2 - 5400**2 and t["hm"][1] == 5800 * (2 * 5400 + 5800)
     assert (tmp_path / "opt.fll").exists() and (tmp_path / "opt.fis").exists()
 
 
