@@ -130,7 +130,9 @@ void CAN1_RX0_IRQHandler(void) {
     f->len = (uint8_t)(dlc > 8u ? 8u : dlc);
     for (uint32_t k = 0; k < 8u; ++k) {
       const uint32_t w = (k < 4u) ? lo : hi;
-      f->data[k] = (k < f->len) ? (uint8_t)(w >> (8u * (k & 3u))) : 0u;
+      uint8_t b = 0u;
+      if (k < f->len) { b = (uint8_t)(w >> (8u * (k & 3u))); }
+      f->data[k] = b;
     }
     __asm__ volatile("" ::: "memory");  /* publish the frame before the index */
     g_can.rx_head = head + 1u;
