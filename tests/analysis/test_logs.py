@@ -337,3 +337,24 @@ def test_candump_with_project_dbc(tmp_path):
     for name, vals in want.items():
         for sig, v in vals.items():
             assert log[name][sig][0] == pytest.approx(v, abs=1e-9), (name, sig)
+
+
+def test_lcm_plant_state_stream_validation(tmp_path, test_lcm_type):
+    T = test_lcm_type.sample_t
+    evs = []
+    for i in range(100):
+        m = T()
+        m.t_s = i / 1000 if i != 60 else 0.0605                # a 1.5 ms step into sample 60
+        m.seat_acc_mps2 = m.cab_floor_acc_mps2 = 1.0
+        evs.append((i * 1000, "STATE", m.encode()))
+    p = _write_lcm(tmp_path / "nu.lcm", evs)
+    with pytest.raises(LogError, match="STATE sample 60: non-uniform sampling"):
+        list(logs.iter_lcm_plant_state(p, types=[test_lcm_type], channel="STATE"))
+    chunks = list(logs.iter_lcm_plant_state(p, types=[test_lcm_type], channel="STATE", rel_tol=0.6, chunk_rows=30))
+    assert sum(len(c["t_s"]) for _, c in chunks) == 100 and chunks[0][0] == pytest.approx(1000.0)
+    unknown = _write_lcm(tmp_path / "unk.lcm", [(1, "STATE", b"\x02" * 20)])
+    with pytest.raises(LogError, match="unknown LCM type"):
+        list(logs.iter_lcm_plant_state(unknown, types=[test_lcm_type], channel="STATE"))
+    one = _write_lcm(tmp_path / "one.lcm", [(1, "STATE", T().encode())])
+    with pytest.raises(LogError, match="1 sample"):
+        list(logs.iter_lcm_plant_state(one, types=[test_lcm_type], channel="STATE"))

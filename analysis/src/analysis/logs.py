@@ -22,7 +22,7 @@ import numpy as np
 
 __all__ = [
     "LogError", "PLANT_COLUMNS", "PlantLog", "sniff_format", "plant_csv_header", "iter_plant_csv",
-    "read_plant_csv", "read_meta", "read_lcm_log", "LcmLog", "load_lcm_types", "plant_columns_from_lcm",
+    "read_plant_csv", "read_meta", "read_lcm_log", "iter_lcm_events", "iter_lcm_plant_state", "LcmLog", "load_lcm_types", "plant_columns_from_lcm",
     "read_candump", "CanLog", "DEFAULT_DBC", "REPO_ROOT", "LCM_PYTHON_DIR", "PLANT_STATE_CHANNEL",
 ]
 
@@ -195,62 +195,79 @@ def iter_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL,
 def _validated_batches(p, reader, want, names, header_line, rel_tol):
     import pyarrow as pa
 
-    row0 = 0                 # rows yielded so far
+    def chunks():
+        for batch in reader:
+            yield {c: batch.column(c).to_numpy(zero_copy_only=False).astype(np.float64, copy=False) for c in want}
+
+    try:
+        yield from _validate_stream(p, chunks(), want, rel_tol, lambda i: (header_line + 1 + i, ""))
+    except pa.ArrowInvalid:
+        raise _locate_bad_line(p, names, header_line, want) from None
+    except _TooFew as e:
+        raise LogError(p, "no data rows after the header" if e.n == 0 else
+                       f"{e.n} data row; at least 2 are needed", header_line) from None
+
+
+class _TooFew(Exception):
+    def __init__(self, n):
+        self.n = n
+
+
+def _validate_stream(p, chunks, want, rel_tol, where):
+    """Validate consecutive column chunks: finite values, increasing time, uniform step.
+
+    `where(i)` maps a 0-based row index to ``(line or None, text prefix)`` for the error message.
+    Yields ``(fs_hz, chunk)``; raises :class:`_TooFew` when fewer than 2 rows came.
+    """
+    def err(i, problem):
+        line, prefix = where(i)
+        return LogError(p, prefix + problem, line)
+
+    row0 = 0                 # rows seen so far
     t_prev = None
     dt_nom = None
     fs = None
     pending = None           # first chunk(s) held back until the nominal step is known
-    try:
-        for batch in reader:
-            chunk = {c: batch.column(c).to_numpy(zero_copy_only=False).astype(np.float64, copy=False)
-                     for c in want}
-            n = len(chunk["t_s"])
-            if n == 0:
+    for chunk in chunks:
+        n = len(chunk["t_s"])
+        if n == 0:
+            continue
+        for c in want:
+            bad = ~np.isfinite(chunk[c])
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                raise err(row0 + i, f"column {c} is {chunk[c][i]} (must be a finite number)")
+        t = chunk["t_s"]
+        tt = t if t_prev is None else np.concatenate([[t_prev], t])
+        dt = np.diff(tt)
+        off = 0 if t_prev is None else 1        # dt[k] ends at row (row0 + k + 1 - off)
+        nonmono = np.flatnonzero(dt <= 0)
+        if nonmono.size:
+            k = int(nonmono[0])
+            raise err(row0 + k + 1 - off, f"time t_s={tt[k + 1]:.9g} does not increase (previous {tt[k]:.9g})")
+        if dt_nom is None:
+            if dt.size == 0:      # a one-row first chunk: wait for more
+                pending = chunk if pending is None else {c: np.concatenate([pending[c], chunk[c]]) for c in want}
+                t_prev = float(t[-1])
+                row0 += n
                 continue
-            for c in want:
-                bad = ~np.isfinite(chunk[c])
-                if bad.any():
-                    i = int(np.flatnonzero(bad)[0])
-                    raise LogError(p, f"column {c} is {chunk[c][i]} (must be a finite number)",
-                                   header_line + 1 + row0 + i)
-            t = chunk["t_s"]
-            tt = t if t_prev is None else np.concatenate([[t_prev], t])
-            dt = np.diff(tt)
-            off = 0 if t_prev is None else 1        # dt[k] ends at row (row0 + k + 1 - off)
-            nonmono = np.flatnonzero(dt <= 0)
-            if nonmono.size:
-                k = int(nonmono[0])
-                raise LogError(p, f"time t_s={tt[k + 1]:.9g} does not increase (previous {tt[k]:.9g})",
-                               header_line + 1 + row0 + k + 1 - off)
-            if dt_nom is None:
-                if dt.size == 0:      # a one-row first batch: wait for more
-                    pending = chunk if pending is None else {c: np.concatenate([pending[c], chunk[c]])
-                                                             for c in want}
-                    t_prev = float(t[-1])
-                    row0 += n
-                    continue
-                med = float(np.median(dt))         # robust to outliers (they fail the check below) ...
-                near = dt[np.abs(dt - med) <= rel_tol * med]
-                dt_nom = float(np.mean(near))      # ... and the mean of the rest is exact under jitter
-                fs = 1.0 / dt_nom
-            dev = np.abs(dt - dt_nom) > rel_tol * dt_nom
-            if dev.any():
-                k = int(np.flatnonzero(dev)[0])
-                raise LogError(
-                    p, f"non-uniform sampling: step {dt[k]:.9g} s, nominal {dt_nom:.9g} s "
-                       f"(allowed +-{rel_tol:.0%})", header_line + 1 + row0 + k + 1 - off)
-            t_prev = float(t[-1])
-            row0 += n
-            if pending is not None:
-                chunk = {c: np.concatenate([pending[c], chunk[c]]) for c in want}
-                pending = None
-            yield fs, chunk
-    except pa.ArrowInvalid:
-        raise _locate_bad_line(p, names, header_line, want) from None
-    if row0 == 0:
-        raise LogError(p, "no data rows after the header", header_line)
+            med = float(np.median(dt))         # robust to outliers (they fail the check below) ...
+            near = dt[np.abs(dt - med) <= rel_tol * med]
+            dt_nom = float(np.mean(near))      # ... and the mean of the rest is exact under jitter
+            fs = 1.0 / dt_nom
+        dev = np.abs(dt - dt_nom) > rel_tol * dt_nom
+        if dev.any():
+            k = int(np.flatnonzero(dev)[0])
+            raise err(row0 + k + 1 - off, f"non-uniform sampling: step {dt[k]:.9g} s, nominal {dt_nom:.9g} s "
+                                          f"(allowed +-{rel_tol:.0%})")
+        t_prev = float(t[-1])
+        row0 += n
+        if pending is not None:
+            chunk = {c: np.concatenate([pending[c], chunk[c]]) for c in want}
+            pending = None
+        yield fs, chunk
     if row0 < 2:
-        raise LogError(p, f"{row0} data row; at least 2 are needed", header_line)
+        raise _TooFew(row0)
 
 
 class PlantLog(dict):
@@ -339,14 +356,20 @@ def load_lcm_types(modules=None) -> list[type]:
     return found
 
 
-def read_lcm_log(path, types=None) -> LcmLog:
-    """Read an LCM eventlog with ``lcm.EventLog`` and decode each event by its type fingerprint.
+def iter_lcm_events(path, types=None, channels=None):
+    """Decoded events of an LCM eventlog, in log order.
 
-    Parameters
-    ----------
-    path : path-like
-    types : list of LCM classes / modules, optional
-        See :func:`load_lcm_types` (default: the project's generated types).
+    Yields
+    ------
+    (channel, type_name, log_utime_us, msg)
+        ``msg`` is the decoded LCM object, or None for an unknown fingerprint (then ``type_name`` is None).
+        Events on channels not in `channels` (if given) are skipped without decoding.
+
+    Raises
+    ------
+    LogError
+        Not an eventlog, undecodable event, no events, truncated tail (``lcm.EventLog`` stops silently at a
+        torn last event; the byte count catches it).
     """
     import lcm
 
@@ -355,38 +378,28 @@ def read_lcm_log(path, types=None) -> LcmLog:
         head = fh.read(4)
     if head != _LCM_SYNC:
         raise LogError(p, "not an LCM eventlog (no 0xEDA1DA01 sync word at the start)")
-    classes = load_lcm_types(types)
-    by_fp = {c._get_packed_fingerprint(): c for c in classes}
-    rows: dict[str, dict[str, list]] = {}
-    undecoded: dict[str, int] = defaultdict(int)
+    by_fp = {c._get_packed_fingerprint(): c for c in load_lcm_types(types)}
     try:
         log = lcm.EventLog(str(p), "r")
     except (OSError, ValueError) as e:
         raise LogError(p, f"cannot open LCM eventlog: {e}") from None
     n = 0
-    consumed = 0             # bytes of whole events read: lcm.EventLog silently stops at a torn tail
+    consumed = 0             # bytes of whole events read
     try:
         for ev in log:
             n += 1
             consumed += 28 + len(ev.channel.encode()) + len(ev.data)
+            if channels is not None and ev.channel not in channels:
+                continue
             cls = by_fp.get(bytes(ev.data[:8]))
             if cls is None:
-                undecoded[ev.channel] += 1
+                yield ev.channel, None, ev.timestamp, None
                 continue
             try:
                 msg = cls.decode(ev.data)
             except Exception as e:  # noqa: BLE001 - lcm raises ValueError/struct.error on truncated data
                 raise LogError(p, f"event {ev.eventnum} on {ev.channel}: cannot decode as {cls.__name__}: {e}")
-            ch = rows.setdefault(ev.channel, {"log_utime_us": [], "type": cls.__name__})
-            if ch["type"] != cls.__name__:
-                raise LogError(p, f"channel {ev.channel} carries both {ch['type']} and {cls.__name__}")
-            ch["log_utime_us"].append(ev.timestamp)
-            for f in cls.__slots__:
-                ch.setdefault(f, []).append(getattr(msg, f))
-    except LogError:
-        raise
-    except Exception as e:  # noqa: BLE001 - truncated/corrupt log
-        raise LogError(p, f"corrupt LCM eventlog after {n} events: {e}") from None
+            yield ev.channel, cls.__name__, ev.timestamp, msg
     finally:
         log.close()
     if n == 0:
@@ -395,18 +408,74 @@ def read_lcm_log(path, types=None) -> LcmLog:
     if consumed != size:
         raise LogError(p, f"truncated or corrupt LCM eventlog: {size - consumed} bytes after event {n - 1} "
                           f"(byte {consumed}) are not a whole event")
+
+
+def read_lcm_log(path, types=None) -> LcmLog:
+    """Read a whole LCM eventlog (``lcm.EventLog``), decoding each event by its type fingerprint.
+
+    Parameters
+    ----------
+    path : path-like
+    types : list of LCM classes / modules, optional
+        See :func:`load_lcm_types` (default: the project's generated types).
+    """
+    rows: dict[str, dict[str, list]] = {}
+    undecoded: dict[str, int] = defaultdict(int)
+    for channel, tname, utime, msg in iter_lcm_events(path, types):
+        if msg is None:
+            undecoded[channel] += 1
+            continue
+        ch = rows.setdefault(channel, {"log_utime_us": [], "type": tname})
+        if ch["type"] != tname:
+            raise LogError(path, f"channel {channel} carries both {ch['type']} and {tname}")
+        ch["log_utime_us"].append(utime)
+        for f in msg.__slots__:
+            ch.setdefault(f, []).append(getattr(msg, f))
     out = LcmLog()
     for chname, ch in rows.items():
         d = {"type": ch.pop("type"), "log_utime_us": np.asarray(ch.pop("log_utime_us"), dtype=np.int64)}
         for f, v in ch.items():
             try:
-                arr = np.asarray(v, dtype=float)
-                d[f] = arr                       # fixed-size LCM arrays: 2-D
+                d[f] = np.asarray(v, dtype=float)          # fixed-size LCM arrays: 2-D
             except (TypeError, ValueError):
                 d[f] = np.asarray(v, dtype=object)
         out[chname] = d
-    out.undecoded, out.path = dict(undecoded), str(p)
+    out.undecoded, out.path = dict(undecoded), str(path)
     return out
+
+
+def iter_lcm_plant_state(path, columns=("t_s", "seat_acc_mps2", "cab_floor_acc_mps2"), types=None,
+                         channel: str = PLANT_STATE_CHANNEL, rel_tol: float = DT_REL_TOL,
+                         chunk_rows: int = 20000):
+    """Stream the plant-state channel of an LCM eventlog in validated chunks, like :func:`iter_plant_csv`.
+
+    Yields ``(fs_hz, chunk)``; errors name the sample number on the channel.
+    """
+    want = list(dict.fromkeys(["t_s", *columns]))
+
+    def chunks():
+        buf = {c: [] for c in want}
+        seen = False
+        for _, tname, _, msg in iter_lcm_events(path, types, channels={channel}):
+            if msg is None:
+                raise LogError(path, f"channel {channel}: unknown LCM type (fingerprint not in the project's types)")
+            if not seen:
+                missing = [c for c in want if not hasattr(msg, c)]
+                if missing:
+                    raise LogError(path, f"channel {channel} ({tname}) has no field(s) {', '.join(missing)}")
+                seen = True
+            for c in want:
+                buf[c].append(getattr(msg, c))
+            if len(buf["t_s"]) >= chunk_rows:
+                yield {c: np.asarray(v, dtype=float) for c, v in buf.items()}
+                buf = {c: [] for c in want}
+        if buf["t_s"]:
+            yield {c: np.asarray(v, dtype=float) for c, v in buf.items()}
+
+    try:
+        yield from _validate_stream(path, chunks(), want, rel_tol, lambda i: (None, f"{channel} sample {i}: "))
+    except _TooFew as e:
+        raise LogError(path, f"channel {channel}: {e.n} sample(s); at least 2 are needed") from None
 
 
 def plant_columns_from_lcm(log: LcmLog, rel_tol: float = DT_REL_TOL) -> PlantLog:

@@ -152,7 +152,7 @@ def summarize_columns(cols: dict, fs_hz: float, path="<array>", label=None, weig
 
 def summarize(path, weighting: str = "Wk", resolution_hz: float = 0.1, hours: float = 8.0,
               keep_psd: bool = False, keep_series: bool = False, label: str | None = None) -> Summary:
-    """Summarise one log file (plant CSV streamed; LCM eventlog with a plant-state channel).
+    """Summarise one log file, streamed: a plant CSV, or an LCM eventlog with the ``SEAT_PLANT_STATE`` channel.
 
     Parameters
     ----------
@@ -176,14 +176,12 @@ def summarize(path, weighting: str = "Wk", resolution_hz: float = 0.1, hours: fl
     if fmt == "candump":
         raise logs.LogError(path, "a candump log carries no seat acceleration; summarise the plant CSV "
                                   "or an LCM log with the plant state")
-    if fmt == "lcm":
-        cols = logs.plant_columns_from_lcm(logs.read_lcm_log(path))
-        return summarize_columns(cols, cols.fs_hz, path, label, weighting, resolution_hz, hours,
-                                 keep_psd, keep_series)
+    cols = ("t_s", "seat_acc_mps2", "cab_floor_acc_mps2")
+    stream = logs.iter_lcm_plant_state(path, cols) if fmt == "lcm" else logs.iter_plant_csv(path, cols)
 
     def run():
         s = None
-        for fs, chunk in logs.iter_plant_csv(path, ("t_s", "seat_acc_mps2", "cab_floor_acc_mps2")):
+        for fs, chunk in stream:
             if s is None:
                 s = _Summariser(fs, weighting, resolution_hz, keep_series)
             s.feed(chunk)
