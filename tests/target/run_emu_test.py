@@ -92,8 +92,8 @@ def run_checked(cmd: list[str], what: str) -> None:
         raise TestFailure(f"{what} failed (exit {p.returncode}): {' '.join(cmd)}\n{p.stdout}")
 
 
-def run_image(image: Path, args: list[str], cwd: Path, timeout_s: float) -> None:
-    """Run an image and require exit status 0."""
+def run_image(image: Path, args: list[str], cwd: Path, timeout_s: float) -> str:
+    """Run an image and require exit status 0; return its console output."""
     t0 = time.monotonic()
     status, console = run_qemu(image, args, cwd, timeout_s)
     if status == EXIT_TIMEOUT:
@@ -101,6 +101,7 @@ def run_image(image: Path, args: list[str], cwd: Path, timeout_s: float) -> None
     if status != 0:
         raise TestFailure(f"{image.name} exited with status {status}\n{console}")
     print(f"{image.name}: exit 0 in {time.monotonic() - t0:.2f} s")
+    return console
 
 
 def first_difference(a: bytes, b: bytes, rec: int) -> str:
@@ -203,12 +204,35 @@ def mode_app(o: argparse.Namespace) -> None:
     check_image(image, o.source_dir)
     run_checked([str(o.gen_exe), str(o.work / "script.bin")], "script generator")
     run_checked([str(o.host_exe), str(o.work / "script.bin"), str(o.work / "host.bin")], "host twin")
-    run_image(image, ["script.bin", "target.bin"], o.work, o.timeout)
+    console = run_image(image, ["script.bin", "target.bin"], o.work, o.timeout)
     t, h = (o.work / "target.bin").read_bytes(), (o.work / "host.bin").read_bytes()
     if t != h:
         raise TestFailure(f"target and host differ: {first_difference(t, h, 20)}")
     summary = check_scenario(decode_records(h), o.source_dir / "firmware/protocol/seat_ecu.dbc")
     print(f"app: {len(h) // 20} records bit-identical on target and host; {summary}")
+    check_stack_bound(o, image, console)
+
+
+def check_stack_bound(o: argparse.Namespace, image: Path, console: str) -> None:
+    """tools/stack_report's static bound of the image's call tree must cover the stack high-water mark
+    measured by stack painting in the run (startup.c)."""
+    import re
+
+    m = re.search(r"stack high-water: (\d+) B", console)
+    if not m:
+        raise TestFailure(f"no stack high-water line in the console output:\n{console}")
+    measured = int(m.group(1))
+    ind = "hal_now_us,hal_send_frame,hal_damper_set,hal_watchdog_kick,flush:io_write,app_script_run:io_read"
+    p = subprocess.run([str(o.source_dir / "tools/stack_report"), str(image.parent.parent), "--image", image.stem,
+                        "--thread-only", "--indirect", ind], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                       text=True)
+    b = re.search(r"thread_bound_bytes (\d+)", p.stdout)
+    if p.returncode != 0 or not b:
+        raise TestFailure(f"tools/stack_report failed:\n{p.stdout}")
+    bound = int(b.group(1))
+    if bound < measured:
+        raise TestFailure(f"static stack bound {bound} B < measured high-water {measured} B: the analysis misses a path")
+    print(f"stack: measured high-water {measured} B <= static bound {bound} B (tools/stack_report)")
 
 
 def mode_harness(o: argparse.Namespace) -> None:

@@ -37,11 +37,30 @@ static void (*const vector_table[16])(void) = {
     Fault_Handler, /* SysTick: never enabled as an interrupt here */
 };
 
+/// Stack painting: the top EMU_STACK_WATCH_BYTES of the stack are filled with this pattern at reset;
+/// after main() the deepest overwritten word gives the measured stack high-water mark, printed as
+/// "stack high-water: N B" (the ctest target.emu_app_bitexact checks tools/stack_report's static bound
+/// against it).
+#define EMU_STACK_PAINT 0x5EA75EA7u
+#define EMU_STACK_WATCH_BYTES 0x10000u
+
 __attribute__((noreturn)) void Reset_Handler(void) {
   const uint32_t *src = &_sidata;
   for (uint32_t *dst = &_sdata; dst < &_edata;) { *dst++ = *src++; }
   for (uint32_t *dst = &_sbss; dst < &_ebss;) { *dst++ = 0u; }
-  sh_exit(main());
+  uint32_t *const top = &_estack;
+  uint32_t *const low = top - EMU_STACK_WATCH_BYTES / 4u;
+  uint32_t *sp;
+  __asm__ volatile("mov %0, sp" : "=r"(sp));
+  for (uint32_t *p = low; p < sp - 16; ++p) { *(volatile uint32_t *)p = EMU_STACK_PAINT; }
+  const int status = main();
+  uint32_t *p = low;
+  while (p < top && *(volatile uint32_t *)p == EMU_STACK_PAINT) { ++p; }
+  char b[12];
+  sh_puts("stack high-water: ");
+  sh_puts(sh_utoa((uint32_t)((uintptr_t)top - (uintptr_t)p), b));
+  sh_puts(" B\n");
+  sh_exit(status);
 }
 
 __attribute__((noreturn)) void Fault_Handler(void) {
