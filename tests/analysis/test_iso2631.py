@@ -149,11 +149,11 @@ def test_mtvv_of_bursts():
     x = np.zeros_like(t)
     m = (t >= 3.0) & (t < 5.0)                             # 2 s burst, 20 whole periods at 10 Hz
     x[m] = A * np.sin(2 * np.pi * 10.0 * (t[m] - 3.0))
-    assert I.mtvv(x, fs, None) == pytest.approx(A / math.sqrt(2), rel=1e-3)
+    assert I.mtvv(x, fs, None) == pytest.approx(A / math.sqrt(2), rel=1e-9)   # exact: whole periods
     x2 = np.zeros_like(t)
     m2 = (t >= 3.0) & (t < 3.5)                            # 0.5 s burst: mean square over 1 s = A^2/4
     x2[m2] = A * np.sin(2 * np.pi * 10.0 * (t[m2] - 3.0))
-    assert I.mtvv(x2, fs, None) == pytest.approx(A / 2, rel=1e-3)
+    assert I.mtvv(x2, fs, None) == pytest.approx(A / 2, rel=1e-9)
     # running RMS maximum is >= overall RMS, equal for a steady signal
     assert I.mtvv(x2, fs, None) > I.a_w(x2, fs, None)
     # weighted 4 Hz burst of 3 s: 0.967 A / sqrt 2
@@ -214,3 +214,13 @@ def test_streaming_equals_one_shot():
 
 def test_unweighted_rms():
     assert I.rms([3.0, -3.0, 3.0, -3.0]) == 3.0
+
+
+def test_mtvv_of_rectangular_pulses():
+    fs = 1000.0
+    x = np.zeros(5000)
+    x[1000:1250] = 3.0                                     # 0.25 s at 3 m/s^2: running mean square 9 * 0.25
+    assert I.mtvv(x, fs, None) == pytest.approx(3.0 * 0.5, rel=1e-12)
+    assert I.mtvv(np.full(3000, 2.0), fs, None) == pytest.approx(2.0, rel=1e-12)
+    assert I.mtvv(np.full(3000, 2.0), fs, None, tau_s=0.125) == pytest.approx(2.0, rel=1e-12)
+    assert I.mtvv(np.full(500, 2.0), fs, None) == pytest.approx(2.0 * math.sqrt(0.5), rel=1e-12)  # zero before start
