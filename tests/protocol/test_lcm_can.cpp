@@ -4,7 +4,7 @@
 // One message also goes through a real LCM transport (memq://).
 #include <gtest/gtest.h>
 
-#include <lcm/lcm-cpp.hpp>
+#include <lcm/lcm.h>
 #include <random>
 #include <vector>
 
@@ -15,6 +15,8 @@
 #include <seat_lcm/plant_state.hpp>
 
 extern "C" {
+#include "seat_lcm_plant_state.h"
+#include "seat_lcm_seat_sensor.h"
 #include "generated/seat_can.h"
 #include "seat_protocol.h"
 }
@@ -161,40 +163,45 @@ TEST(ProtocolLcm, StatusAndCountersFieldsIdenticalOnCanAndLcm) {
   }
 }
 
-// A real LCM transport: publish a sensor message and a plant state on memq:// and receive both.
+// A real LCM transport through the generated C types: publish a sensor message and a plant state on
+// memq:// and receive both. (The C API is used: the lcm 1.5.3 C++ handler-class wrapper trips UBSan's
+// null-member check under the asan preset.)
 struct Rx {
   int sensors = 0, states = 0;
-  seat_lcm::seat_sensor sensor;
-  seat_lcm::plant_state state;
-  void on_sensor(const lcm::ReceiveBuffer *, const std::string &, const seat_lcm::seat_sensor *m) {
-    ++sensors;
-    sensor = *m;
-  }
-  void on_state(const lcm::ReceiveBuffer *, const std::string &, const seat_lcm::plant_state *m) {
-    ++states;
-    state = *m;
-  }
+  seat_lcm_seat_sensor sensor{};
+  seat_lcm_plant_state state{};
 };
 
+void on_sensor(const lcm_recv_buf_t *, const char *, const seat_lcm_seat_sensor *m, void *u) {
+  auto *rx = static_cast<Rx *>(u);
+  ++rx->sensors;
+  rx->sensor = *m;
+}
+void on_state(const lcm_recv_buf_t *, const char *, const seat_lcm_plant_state *m, void *u) {
+  auto *rx = static_cast<Rx *>(u);
+  ++rx->states;
+  rx->state = *m;
+}
+
 TEST(ProtocolLcm, PublishAndReceiveOnMemq) {
-  lcm::LCM bus("memq://");
-  ASSERT_TRUE(bus.good());
+  lcm_t *bus = lcm_create("memq://");
+  ASSERT_NE(bus, nullptr);
   Rx rx;
-  bus.subscribe(SEAT_LCM_CHANNEL_SENSOR, &Rx::on_sensor, &rx);
-  bus.subscribe(SEAT_LCM_CHANNEL_PLANT_STATE, &Rx::on_state, &rx);
-  seat_lcm::seat_sensor s;
+  auto *s1 = seat_lcm_seat_sensor_subscribe(bus, SEAT_LCM_CHANNEL_SENSOR, &on_sensor, &rx);
+  auto *s2 = seat_lcm_plant_state_subscribe(bus, SEAT_LCM_CHANNEL_PLANT_STATE, &on_state, &rx);
+  seat_lcm_seat_sensor s{};
   s.crc = 0xAB;
   s.alive_counter = 3;
   s.deflection_raw = -123456;
   s.sample_seq = 65535;
-  seat_lcm::plant_state p{};
+  seat_lcm_plant_state p{};
   p.seq = 1234567;
   p.t_s = 1234.567;
   p.seat_acc_mps2 = -0.25;
   p.c_semi_Nspm = 812.5;
-  ASSERT_EQ(bus.publish(SEAT_LCM_CHANNEL_SENSOR, &s), 0);
-  ASSERT_EQ(bus.publish(SEAT_LCM_CHANNEL_PLANT_STATE, &p), 0);
-  for (int i = 0; i < 2; ++i) ASSERT_GE(bus.handleTimeout(1000), 1);
+  ASSERT_EQ(seat_lcm_seat_sensor_publish(bus, SEAT_LCM_CHANNEL_SENSOR, &s), 0);
+  ASSERT_EQ(seat_lcm_plant_state_publish(bus, SEAT_LCM_CHANNEL_PLANT_STATE, &p), 0);
+  for (int i = 0; i < 2; ++i) ASSERT_EQ(lcm_handle_timeout(bus, 1000), 1);
   EXPECT_EQ(rx.sensors, 1);
   EXPECT_EQ(rx.states, 1);
   EXPECT_EQ(rx.sensor.deflection_raw, -123456);
@@ -202,6 +209,9 @@ TEST(ProtocolLcm, PublishAndReceiveOnMemq) {
   EXPECT_EQ(rx.state.seq, 1234567);
   EXPECT_EQ(rx.state.t_s, 1234.567);
   EXPECT_EQ(rx.state.c_semi_Nspm, 812.5);
+  seat_lcm_seat_sensor_unsubscribe(bus, s1);
+  seat_lcm_plant_state_unsubscribe(bus, s2);
+  lcm_destroy(bus);
 }
 
 }  // namespace
