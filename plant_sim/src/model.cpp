@@ -1,0 +1,627 @@
+// The vibratory-roller plant (MODEL.md). Equation tags [..] refer to MODEL.md.
+#include "model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+
+namespace plant {
+
+bool parse_seat(const std::string &s, Seat *out) {
+  if (s == "ps") *out = Seat::PS;
+  else if (s == "sas") *out = Seat::SAS;
+  else if (s == "ps_qzss") *out = Seat::PS_QZSS;
+  else if (s == "sas_qzss") *out = Seat::SAS_QZSS;
+  else return false;
+  return true;
+}
+
+const char *seat_name(Seat s) {
+  switch (s) {
+    case Seat::PS: return "ps";
+    case Seat::SAS: return "sas";
+    case Seat::PS_QZSS: return "ps_qzss";
+    case Seat::SAS_QZSS: return "sas_qzss";
+  }
+  return "?";
+}
+
+// ------------------------------------------------------------------------------------------------ seat spring
+double SeatSpring::force(double Z) const {
+  double F = k_s * (Z - Z_adj);  // [S1] vertical spring (free length shifted by the weight adjustment)
+  if (qzss) {
+    const double y = Z0 - Z;                  // height above the horizontal-spring line (Eq. 16: Z0 - Z)
+    const double r = std::sqrt(c * c - y * y);  // a - x, Eq. 14
+    const double x = a - r;                   // horizontal spring length, Eq. 14
+    F += 2.0 * k_n * (b - x) * y / r;         // [S3] Eq. 13 negative-stiffness term
+  }
+  return F;
+}
+
+double SeatSpring::stiffness(double Z) const {
+  double K = k_s;
+  if (qzss) {
+    const double y = Z0 - Z, r = std::sqrt(c * c - y * y);
+    // d/dZ of 2 k_n y (1 + (b - a)/r) with dy/dZ = -1 and dr/dy = -y/r
+    K -= 2.0 * k_n * (1.0 + (b - a) / r + (b - a) * y * y / (r * r * r));
+  }
+  return K;
+}
+
+double SeatSpring::potential(double Z) const {
+  double V = 0.5 * k_s * (Z - Z_adj) * (Z - Z_adj);  // [S4]
+  if (qzss) {
+    const double y = Z0 - Z, x = a - std::sqrt(c * c - y * y);
+    V += k_n * (b - x) * (b - x);  // two horizontal springs, 1/2 k_n (b - x)^2 each
+  }
+  return V;
+}
+
+// ------------------------------------------------------------------------------------------------ wheel soil
+double WheelSoilTable::integrate(const WheelParams &w, const WheelSoilParams &s, double z0, int n) {
+  if (z0 <= 0.0) return 0.0;
+  const double r = w.radius_m, B = w.width_m;
+  const double th_s = std::acos(std::max(-1.0, 1.0 - std::min(z0, r) / r));  // entry angle
+  const double kk = s.k_c / B + s.k_phi;
+  const double tanphi = std::tan(s.friction_deg * M_PI / 180.0);
+  if (n % 2) ++n;
+  const double hth = th_s / n;
+  double sum = 0.0;
+  for (int i = 0; i <= n; ++i) {
+    const double th = i * hth;
+    const double z = std::max(0.0, r * (std::cos(th) - std::cos(th_s)));     // [W1] local sinkage
+    const double p = kk * std::pow(z, s.n);                                  // [W1] Bekker pressure
+    const double j = r * ((th_s - th) - (1.0 - s.slip) * (std::sin(th_s) - std::sin(th)));  // [W2] Wong
+    const double tau = std::copysign((s.cohesion_Pa + p * tanphi) * (1.0 - std::exp(-std::fabs(j) / s.shear_K_m)), j);
+    const double f = p * std::cos(th) + tau * std::sin(th);                  // [W3] Eq. 8 integrand
+    const double wgt = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+    sum += wgt * f;
+  }
+  return B * r * sum * hth / 3.0;  // Simpson
+}
+
+void WheelSoilTable::build(const WheelParams &w, const WheelSoilParams &s) {
+  const size_t n = 1501;
+  s_max_ = std::min(0.3, 0.9 * w.radius_m);
+  f_.resize(n);
+  for (size_t i = 0; i < n; ++i) f_[i] = integrate(w, s, s_max_ * static_cast<double>(i) / (n - 1), 64);
+  inv_ds_ = static_cast<double>(n - 1) / s_max_;
+  slope_end_ = (f_[n - 1] - f_[n - 2]) * inv_ds_;
+}
+
+// ------------------------------------------------------------------------------------------------ model
+Model::Model(const Params &p, Seat seat) : p_(p), seat_(seat) {
+  const auto &G = p.geometry;
+  const double *l = G.l_m, *b = G.b_m;
+  g_ = p.sim.gravity_mps2;
+  // [G1] layout along x (forward, origin at the articulation joint)
+  const double x_rf = -l[6];                 // rear frame CG
+  const double x_w = -(l[5] + l[6]);         // rear axle
+  const double x_mr = x_rf + l[4];           // rear cab mounts (3, 4)
+  const double x_mf = x_mr + l[2] + l[3];    // front cab mounts (1, 2)
+  const double x_c = x_mf - l[2];            // cab CG
+  const double x_ff = l[7];                  // front frame CG
+  const double x_d = l[8];                   // drum axle
+  const double mf = p.frames.front_mass_kg, mr = p.frames.rear_mass_kg;
+  const double x_G = (mf * x_ff + mr * x_rf) / (mf + mr);  // [G2] frames' common CG
+  L_.x_frames_cg = x_G;
+  L_.wheelbase_m = x_d - x_w;
+  L_.x_seat = -l[1];   // Eq. 12: z_cs = z_c - l1 phi_c - b1 theta_c
+  L_.y_seat = -b[1];
+  const double xm[4] = {x_mf, x_mf, x_mr, x_mr};
+  const double ym[4] = {b[2], -b[3], b[2], -b[3]};  // Eq. 2: b2 left, b3 right
+  for (int i = 0; i < 4; ++i) {
+    L_.xc_mount[i] = xm[i] - x_c;
+    L_.xf_mount[i] = xm[i] - x_G;
+    L_.y_mount[i] = ym[i];
+    const bool front = i < 2;
+    L_.k_mount[i] = front ? p.cab_mounts.k_front_Npm : p.cab_mounts.k_rear_Npm;
+    L_.c_mount[i] = front ? p.cab_mounts.c_front_Nspm : p.cab_mounts.c_rear_Nspm;
+    L_.ch_mount[i] = front ? p.cab_mounts.ch_front_Ns2pm2 : p.cab_mounts.ch_rear_Ns2pm2;
+  }
+  L_.xf_drum = x_d - x_G;
+  L_.xf_wheel = x_w - x_G;
+  L_.y_iso[0] = b[4];
+  L_.y_iso[1] = -b[5];
+  L_.y_wheel[0] = b[4];
+  L_.y_wheel[1] = -b[5];
+  // [D1] two contact points at +-W/(2 sqrt 3): same heave and roll stiffness as a uniform line contact
+  L_.y_soil[0] = p.drum.width_m / (2.0 * std::sqrt(3.0));
+  L_.y_soil[1] = -L_.y_soil[0];
+  // [G3] frames' pitch inertia about their common CG (parallel-axis theorem)
+  const double I_phi_f = p.frames.front_pitch_inertia_kgm2 + p.frames.rear_pitch_inertia_kgm2 +
+                         mf * (x_ff - x_G) * (x_ff - x_G) + mr * (x_rf - x_G) * (x_rf - x_G);
+  L_.mass << p.seat.mass_kg, p.cab.mass_kg, p.cab.pitch_inertia_kgm2, p.cab.roll_inertia_kgm2, mf + mr, I_phi_f,
+      p.frames.front_roll_inertia_kgm2, p.frames.rear_roll_inertia_kgm2, p.drum.mass_kg, p.drum.roll_inertia_kgm2;
+  L_.inv_mass = L_.mass.cwiseInverse();
+
+  // seat spring [S1]-[S3]
+  spring_.qzss = seat_has_qzss(seat);
+  spring_.k_s = p.seat.k_s_Npm;
+  spring_.a = p.qzss.a_m;
+  spring_.b = p.qzss.a_m / p.qzss.beta2;                  // beta2 = a/b
+  spring_.c = p.qzss.beta1 * spring_.b;                   // beta1 = c/b
+  spring_.Z0 = std::sqrt(spring_.c * spring_.c - (spring_.a - spring_.b) * (spring_.a - spring_.b));  // Eq. 14
+  spring_.k_n = 0.5 * p.qzss.alpha * p.seat.k_s_Npm;      // alpha = 2 k_n / k_s
+  // [S6] weight adjustment: at the design point Z = Z0 the horizontal springs are horizontal (no vertical
+  // force), so k_s (Z0 - Z_adj) = m_s g puts the static position exactly there.
+  spring_.Z_adj = p.seat.weight_adjust ? spring_.Z0 - p.seat.mass_kg * g_ / p.seat.k_s_Npm : 0.0;
+  c_seat_ = p.seat.c_s_Nspm;
+  semi_active_ = seat_is_semi_active(seat);
+
+  // drum soil per half [D2]
+  kps_h_ = 0.5 * p.drum_soil.k_ps_Npm;
+  kes_h_ = 0.5 * p.drum_soil.k_es_Npm;
+  ces_h_ = 0.5 * p.drum_soil.c_es_Nspm;
+  inv_ces_h_ = ces_h_ > 0.0 ? 1.0 / ces_h_ : 0.0;
+  kes_over_ces_ = kes_h_ * inv_ces_h_;
+  inv_cw_ = p.wheels.c_Nspm > 0.0 ? 1.0 / p.wheels.c_Nspm : 0.0;
+  renew_rate_ = p.drum_soil.renewal_length_m > 0.0 ? p.sim.speed_mps / p.drum_soil.renewal_length_m : 0.0;  // [D4]
+  exc_omega_ = 2.0 * M_PI * p.exciter.freq_Hz;
+  exc_amp_ = p.exciter.enabled ? p.exciter.eccentric_moment_kgm * exc_omega_ * exc_omega_ : 0.0;  // [X1]
+  if (p.wheel_soil.enabled) wheel_table_.build(p.wheels, p.wheel_soil);
+}
+
+double Model::seat_rel(const State &x) const {
+  return x[kZs] - (x[kZc] + L_.x_seat * x[kPhiC] + L_.y_seat * x[kThC]);  // [S5]
+}
+double Model::seat_rel_rate(const State &x) const {
+  return x[kVel + kZs] - (x[kVel + kZc] + L_.x_seat * x[kVel + kPhiC] + L_.y_seat * x[kVel + kThC]);
+}
+
+void Model::deriv(const State &x, const Inputs &in, const SoilPhase ph[2], State *dxp, Detail *det) const {
+  State &dx = *dxp;
+  const double *q = x.data();
+  const double *v = x.data() + kVel;
+  double Q[kNDof] = {0};
+  // gravity [E2]
+  Q[kZs] = -L_.mass[kZs] * g_;
+  Q[kZc] = -L_.mass[kZc] * g_;
+  Q[kZf] = -L_.mass[kZf] * g_;
+  Q[kZd] = -L_.mass[kZd] * g_;
+
+  // seat suspension [S2] (Eq. 12 / Eq. 16)
+  {
+    const double Y = q[kZs] - (q[kZc] + L_.x_seat * q[kPhiC] + L_.y_seat * q[kThC]);
+    const double Yd = v[kZs] - (v[kZc] + L_.x_seat * v[kPhiC] + L_.y_seat * v[kThC]);
+    const double c_tot = c_seat_ + (semi_active_ ? x[kCact] : 0.0);
+    const double F = spring_.force(-Y) - c_tot * Yd;  // up on the seat
+    Q[kZs] += F;
+    Q[kZc] -= F;
+    Q[kPhiC] -= F * L_.x_seat;
+    Q[kThC] -= F * L_.y_seat;
+    if (det) det->F_seat = F;
+  }
+  // cab hydraulic mounts [M1] (Eq. 2): extension delta, force k delta + c delta' + c_h delta'|delta'|
+  for (int i = 0; i < 4; ++i) {
+    const double d = (q[kZc] + L_.xc_mount[i] * q[kPhiC] + L_.y_mount[i] * q[kThC]) -
+                     (q[kZf] + L_.xf_mount[i] * q[kPhiF] + L_.y_mount[i] * q[kThRf]);
+    const double dd = (v[kZc] + L_.xc_mount[i] * v[kPhiC] + L_.y_mount[i] * v[kThC]) -
+                      (v[kZf] + L_.xf_mount[i] * v[kPhiF] + L_.y_mount[i] * v[kThRf]);
+    const double F = -(L_.k_mount[i] * d + L_.c_mount[i] * dd + L_.ch_mount[i] * dd * std::fabs(dd));
+    Q[kZc] += F;
+    Q[kPhiC] += F * L_.xc_mount[i];
+    Q[kThC] += F * L_.y_mount[i];
+    Q[kZf] -= F;
+    Q[kPhiF] -= F * L_.xf_mount[i];
+    Q[kThRf] -= F * L_.y_mount[i];
+  }
+  // drum isolators [I1] (Eq. 4 first line)
+  for (int j = 0; j < 2; ++j) {
+    const double d = (q[kZd] + L_.y_iso[j] * q[kThD]) - (q[kZf] + L_.xf_drum * q[kPhiF] + L_.y_iso[j] * q[kThFf]);
+    const double dd = (v[kZd] + L_.y_iso[j] * v[kThD]) - (v[kZf] + L_.xf_drum * v[kPhiF] + L_.y_iso[j] * v[kThFf]);
+    const double F = -(p_.drum.iso_k_Npm * d + p_.drum.iso_c_Nspm * dd);
+    Q[kZd] += F;
+    Q[kThD] += F * L_.y_iso[j];
+    Q[kZf] -= F;
+    Q[kPhiF] -= F * L_.xf_drum;
+    Q[kThFf] -= F * L_.y_iso[j];
+  }
+  // exciter [X1]
+  Q[kZd] += in.f_exc;
+  // drum-soil contact [D2]-[D4]
+  for (int j = 0; j < 2; ++j) {
+    const double y = q[kZd] + L_.y_soil[j] * q[kThD];
+    const double yd = v[kZd] + L_.y_soil[j] * v[kThD];
+    const double d = in.q_drum[j] - y;     // penetration below the virgin surface
+    const double dd = in.qd_drum[j] - yd;
+    const double u = x[kSoilU + j], pl = x[kSoilP + j];
+    double F = 0.0, du = 0.0, dp = 0.0;
+    if (p_.drum_soil.model == DrumSoilModel::Elastic) {
+      if (d > 0.0) F = std::max(0.0, kes_h_ * d + ces_h_ * dd);  // [D6]
+    } else if (ph[j] == SoilPhase::Contact) {
+      // [D3] loading / unloading as one complementarity: the plastic front advances only at the yield
+      // force k_ps p (loading, p' = d' - u'), otherwise it is frozen apart from the renewal (unloading,
+      // p' = -r p). Force and rates are continuous across the switch (MODEL.md D3).
+      const double F_el = kes_h_ * u + ces_h_ * (dd + renew_rate_ * pl);  // unloading-branch force
+      const double F_y = kps_h_ * pl;                                      // yield force (hardening)
+      if (F_el <= F_y) {  // unloading / elastic reloading [D3b]
+        F = F_el;
+        dp = -renew_rate_ * pl;
+      } else {            // loading [D3a]: F = k_ps p = k_es u + c_es u'
+        F = F_y;
+        dp = dd - (F_y - kes_h_ * u) * inv_ces_h_;
+      }
+      du = dd - dp;
+    } else {  // hop [D3c]: no contact; the surface recovers elastically, the set relaxes (renewal)
+      du = -kes_over_ces_ * u;
+      dp = -renew_rate_ * pl;
+    }
+    dx[kSoilU + j] = du;
+    dx[kSoilP + j] = dp;
+    Q[kZd] += F;
+    Q[kThD] += F * L_.y_soil[j];
+    if (det) det->F_soil[j] = F;
+  }
+  // rear wheels: tyre (k_w, c_w) in series with the Bekker soil through a massless node [W4] (Eq. 9)
+  for (int j = 0; j < 2; ++j) {
+    const double yp = q[kZf] + L_.xf_wheel * q[kPhiF] + L_.y_wheel[j] * q[kThRf];
+    const double ypd = v[kZf] + L_.xf_wheel * v[kPhiF] + L_.y_wheel[j] * v[kThRf];
+    double F;
+    if (p_.wheel_soil.enabled) {
+      const double yn = x[kWheelN + j];
+      const double s = in.q_wheel[j] - yn;  // sinkage
+      F = wheel_table_.force(s);
+      const double dt = yn - yp;            // tyre compression
+      dx[kWheelN + j] = ypd + (F - p_.wheels.k_Npm * dt) * inv_cw_;
+    } else {  // [W5] tyre on rigid ground, unilateral
+      const double dt = in.q_wheel[j] - yp, dtd = in.qd_wheel[j] - ypd;
+      F = dt > 0.0 ? std::max(0.0, p_.wheels.k_Npm * dt + p_.wheels.c_Nspm * dtd) : 0.0;
+      dx[kWheelN + j] = 0.0;
+    }
+    Q[kZf] += F;
+    Q[kPhiF] += F * L_.xf_wheel;
+    Q[kThRf] += F * L_.y_wheel[j];
+    if (det) det->F_wheel[j] = F;
+  }
+  // actuator [A1]
+  dx[kCact] = p_.actuator.tau_s > 0.0 ? (in.c_cmd - x[kCact]) / p_.actuator.tau_s : 0.0;
+  for (int i = 0; i < kNDof; ++i) {
+    dx[kPos + i] = v[i];
+    dx[kVel + i] = Q[i] * L_.inv_mass[i];  // [E1] diagonal mass matrix
+  }
+}
+
+double Model::contact_event(const State &x, const Inputs &in, int j, SoilPhase ph) const {
+  if (p_.drum_soil.model != DrumSoilModel::AdamKopf) return -1e300;
+  const double y = x[kZd] + L_.y_soil[j] * x[kThD];
+  const double yd = x[kVel + kZd] + L_.y_soil[j] * x[kVel + kThD];
+  const double d = in.q_drum[j] - y, dd = in.qd_drum[j] - yd;
+  const double u = x[kSoilU + j], pl = x[kSoilP + j];
+  if (ph == SoilPhase::Hop) return d - pl - u;  // touchdown on the recovering surface [D5]
+  const double F = std::min(kes_h_ * u + ces_h_ * (dd + renew_rate_ * pl), kps_h_ * pl);
+  return -F;  // lift-off when the contact force would become tensile [D5]
+}
+
+double Model::energy(const State &x, const Inputs &in) const {
+  double E = 0.0;
+  for (int i = 0; i < kNDof; ++i) E += 0.5 * L_.mass[i] * x[kVel + i] * x[kVel + i];
+  E += g_ * (L_.mass[kZs] * x[kZs] + L_.mass[kZc] * x[kZc] + L_.mass[kZf] * x[kZf] + L_.mass[kZd] * x[kZd]);
+  E += spring_.potential(-seat_rel(x));
+  for (int i = 0; i < 4; ++i) {
+    const double d = (x[kZc] + L_.xc_mount[i] * x[kPhiC] + L_.y_mount[i] * x[kThC]) -
+                     (x[kZf] + L_.xf_mount[i] * x[kPhiF] + L_.y_mount[i] * x[kThRf]);
+    E += 0.5 * L_.k_mount[i] * d * d;
+  }
+  for (int j = 0; j < 2; ++j) {
+    const double d = (x[kZd] + L_.y_iso[j] * x[kThD]) - (x[kZf] + L_.xf_drum * x[kPhiF] + L_.y_iso[j] * x[kThFf]);
+    E += 0.5 * p_.drum.iso_k_Npm * d * d;
+    const double pen = in.q_drum[j] - (x[kZd] + L_.y_soil[j] * x[kThD]);
+    if (pen > 0) E += 0.5 * kes_h_ * pen * pen;
+    const double dt = in.q_wheel[j] - (x[kZf] + L_.xf_wheel * x[kPhiF] + L_.y_wheel[j] * x[kThRf]);
+    if (dt > 0) E += 0.5 * p_.wheels.k_Npm * dt * dt;
+  }
+  return E;
+}
+
+Equilibrium Model::equilibrium(const Inputs &in0) const {
+  constexpr int N = kNDof + 4;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using Mat = Eigen::Matrix<double, N, N>;
+  const bool ak = p_.drum_soil.model == DrumSoilModel::AdamKopf;
+  const bool ws = p_.wheel_soil.enabled;
+  Inputs in = in0;
+  in.f_exc = 0.0;
+  const SoilPhase load[2] = {SoilPhase::Contact, SoilPhase::Contact};
+  auto to_state = [&](const Vec &v) {
+    State x = State::Zero();
+    x.head<kNDof>() = v.head<kNDof>();
+    for (int j = 0; j < 2; ++j) {
+      x[kSoilU + j] = ak ? v[kNDof + j] : 0.0;
+      const double d = in.q_drum[j] - (x[kZd] + L_.y_soil[j] * x[kThD]);
+      x[kSoilP + j] = ak ? d - x[kSoilU + j] : 0.0;  // loading branch: p = d - u
+      x[kWheelN + j] = ws ? v[kNDof + 2 + j] : in.q_wheel[j];
+    }
+    x[kCact] = in.c_cmd;
+    return x;
+  };
+  auto residual = [&](const Vec &v) {
+    State x = to_state(v), dx;
+    deriv(x, in, load, &dx);
+    Vec r;
+    for (int i = 0; i < kNDof; ++i) r[i] = dx[kVel + i] * L_.mass[i];
+    for (int j = 0; j < 2; ++j) {
+      r[kNDof + j] = ak ? dx[kSoilU + j] * ces_h_ : v[kNDof + j];
+      r[kNDof + 2 + j] = ws ? dx[kWheelN + j] * p_.wheels.c_Nspm : v[kNDof + 2 + j];
+    }
+    return r;
+  };
+  // initial guess: everything 5 cm down, the seat at its design compression, soils in contact
+  Vec v = Vec::Zero();
+  v[kZc] = v[kZf] = v[kZd] = -0.05;
+  v[kZs] = v[kZc] - spring_.Z0;
+  for (int j = 0; j < 2; ++j) {
+    v[kNDof + j] = ak ? 1e-3 : 0.0;
+    v[kNDof + 2 + j] = ws ? in.q_wheel[j] - 0.03 : 0.0;
+  }
+  Vec r = residual(v);
+  int it = 0;
+  for (; it < 200 && r.lpNorm<Eigen::Infinity>() > 1e-7; ++it) {
+    Mat J;
+    for (int c = 0; c < N; ++c) {
+      Vec vp = v, vm = v;
+      const double h = 1e-7;
+      vp[c] += h;
+      vm[c] -= h;
+      J.col(c) = (residual(vp) - residual(vm)) / (2 * h);
+    }
+    Vec dv = J.fullPivLu().solve(-r);
+    double lam = 1.0, n0 = r.norm();
+    Vec vn;
+    Vec rn;
+    for (int ls = 0; ls < 40; ++ls) {
+      vn = v + lam * dv;
+      rn = residual(vn);
+      if (std::isfinite(rn.norm()) && rn.norm() < n0) break;
+      lam *= 0.5;
+    }
+    if (!(rn.norm() < n0)) break;
+    v = vn;
+    r = rn;
+  }
+  if (!(r.lpNorm<Eigen::Infinity>() <= 1e-6))
+    throw std::runtime_error("static equilibrium did not converge (residual " +
+                             std::to_string(r.lpNorm<Eigen::Infinity>()) + " N)");
+  Equilibrium e{};
+  e.x = to_state(v);
+  e.iterations = it;
+  e.residual = r.lpNorm<Eigen::Infinity>();
+  const State &x = e.x;
+  e.seat_Z_m = -seat_rel(x);
+  for (int i = 0; i < 4; ++i)
+    e.cab_mount_defl_m[i] = -((x[kZc] + L_.xc_mount[i] * x[kPhiC] + L_.y_mount[i] * x[kThC]) -
+                              (x[kZf] + L_.xf_mount[i] * x[kPhiF] + L_.y_mount[i] * x[kThRf]));
+  Detail det;
+  State dx;
+  deriv(x, in, load, &dx, &det);
+  for (int j = 0; j < 2; ++j) {
+    e.iso_defl_m[j] = ((x[kZd] + L_.y_iso[j] * x[kThD]) - (x[kZf] + L_.xf_drum * x[kPhiF] + L_.y_iso[j] * x[kThFf]));
+    e.drum_soil_d_m[j] = in.q_drum[j] - (x[kZd] + L_.y_soil[j] * x[kThD]);
+    e.drum_soil_F_N[j] = det.F_soil[j];
+    const double yp = x[kZf] + L_.xf_wheel * x[kPhiF] + L_.y_wheel[j] * x[kThRf];
+    e.tyre_defl_m[j] = ws ? x[kWheelN + j] - yp : in.q_wheel[j] - yp;
+    e.wheel_sinkage_m[j] = ws ? in.q_wheel[j] - x[kWheelN + j] : 0.0;
+    e.wheel_F_N[j] = det.F_wheel[j];
+  }
+  return e;
+}
+
+// ------------------------------------------------------------------------------------------------ simulator
+namespace {
+double road_gq(const Params &p) {
+  return p.road.road_class == "paper" ? p.road.paper_Gq_m3 : iso8608_gd_m3(p.road.road_class[0]);
+}
+}  // namespace
+
+Simulator::Simulator(const Params &p, Seat seat)
+    : model_(p, seat),
+      road_(road_gq(p), p.road.n0_cpm, p.road.n00_cpm, p.sim.speed_mps, p.road.lr_correlation,
+            static_cast<uint64_t>(p.sim.seed), 1e-3,
+            (model_.layout().wheelbase_m + p.road.wheel_envelope_m + p.road.drum_envelope_m) / p.sim.speed_mps + 0.01,
+            p.road.enabled) {
+  n_sub_ = static_cast<int>(std::lround(1e-3 / p.sim.step_s));
+  h_ = 1e-3 / n_sub_;
+  Model::Inputs in;
+  inputs_at(0.0, &in);
+  in.c_cmd = 0.0;
+  eq_ = model_.equilibrium(in);
+  x_ = eq_.x;
+  ph_[0] = ph_[1] = SoilPhase::Contact;
+}
+
+void Simulator::set_command(double c) {
+  c_cmd_ = c;
+  cache_t_ = -1e300;
+  if (model_.params().actuator.tau_s <= 0.0) x_[kCact] = c;
+}
+
+void Simulator::inputs_at(double t, Model::Inputs *in) const {
+  const double tw = t - model_.layout().wheelbase_m / model_.params().sim.speed_mps;  // [R5] wheels follow
+  const Params &p = model_.params();
+  // [R6] contact-patch enveloping
+  road_.enveloped2(t, p.road.drum_envelope_m / p.sim.speed_mps, in->q_drum, in->qd_drum);
+  road_.enveloped2(tw, p.road.wheel_envelope_m / p.sim.speed_mps, in->q_wheel, in->qd_wheel);
+  in->c_cmd = c_cmd_;
+  in->f_exc = model_.exciter(t);
+}
+
+void Simulator::rk4(const State &x0, double t0, double h, State *x1) const {
+  Model::Inputs in;
+  State k1, k2, k3, k4, xt;
+  if (t0 == cache_t_) {
+    in = cache_in_;
+  } else {
+    inputs_at(t0, &in);
+  }
+  model_.deriv(x0, in, ph_, &k1);
+  inputs_at(t0 + 0.5 * h, &in);
+  xt = x0 + (0.5 * h) * k1;
+  model_.deriv(xt, in, ph_, &k2);
+  xt = x0 + (0.5 * h) * k2;
+  model_.deriv(xt, in, ph_, &k3);
+  inputs_at(t0 + h, &in);
+  cache_t_ = t0 + h;  // the next step starts here (inputs do not depend on the state)
+  cache_in_ = in;
+  xt = x0 + h * k3;
+  model_.deriv(xt, in, ph_, &k4);
+  *x1 = x0 + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);  // [N1]
+}
+
+// One fixed step from t0 with the drum-soil contact events (lift-off, touchdown) located inside it [N2].
+void Simulator::advance(double t0, double h) {
+  const Model &m = model_;
+  double t = t0, rem = h;
+  State x = x_, x1;
+  Model::Inputs in;
+  auto gfun = [&](const State &xs, double ts, int half) {
+    Model::Inputs i2;
+    inputs_at(ts, &i2);
+    return m.contact_event(xs, i2, half, ph_[half]);
+  };
+  for (int guard = 0; guard < 8 && rem > 1e-9; ++guard) {
+    rk4(x, t, rem, &x1);
+    ++stats_.steps;
+    int hit = -1;
+    double hit_theta = 2.0;
+    for (int j = 0; j < 2; ++j) {
+      const double gb = gfun(x1, t + rem, j);
+      if (!(gb > 0.0)) continue;
+      // Illinois regula falsi on theta in [0, 1]: g(theta) = g(RK4(x, t, theta*rem)); g(0) <= 0 by the
+      // phase invariant (clipped against round-off)
+      double a = 0.0, fa = std::min(gfun(x, t, j), 0.0), bb = 1.0, fb = gb;
+      if (fa == 0.0) fa = -1e-300;
+      int side = 0;
+      for (int itn = 0; itn < 50 && (bb - a) * rem > 1e-10; ++itn) {
+        double c = (a * fb - bb * fa) / (fb - fa);
+        if (!(c > a && c < bb)) c = 0.5 * (a + bb);
+        State xc;
+        rk4(x, t, c * rem, &xc);
+        ++stats_.event_evals;
+        const double fc = gfun(xc, t + c * rem, j);
+        if (fc > 0.0) {
+          bb = c;
+          fb = fc;
+          if (side == 1) fa *= 0.5;
+          side = 1;
+        } else {
+          a = c;
+          fa = fc;
+          if (side == -1) fb *= 0.5;
+          side = -1;
+        }
+      }
+      if (bb < hit_theta) {
+        hit_theta = bb;
+        hit = j;
+      }
+    }
+    if (hit < 0) {
+      x_ = x1;
+      return;
+    }
+    // advance to the event (just past the crossing) and switch that half's phase [D5]
+    const double hs = hit_theta * rem;
+    State xe;
+    rk4(x, t, hs, &xe);
+    t += hs;
+    rem -= hs;
+    x = xe;
+    ++stats_.events;
+    SoilPhase &p = ph_[hit];
+    if (p == SoilPhase::Hop) {
+      p = SoilPhase::Contact;
+      // touchdown: the Kelvin-Voigt element takes up the drum motion from here, u = d - p exactly
+      inputs_at(t, &in);
+      x[kSoilU + hit] = in.q_drum[hit] - (x[kZd] + m.layout().y_soil[hit] * x[kThD]) - x[kSoilP + hit];
+    } else {
+      p = SoilPhase::Hop;
+    }
+  }
+  if (rem > 0.0) {  // a tiny remainder (or too many events in one step): finish without event search
+    rk4(x, t, rem, &x1);
+    x = x1;
+  }
+  x_ = x;
+}
+
+bool Simulator::step_1ms(std::string *why) {
+  const double t0 = static_cast<double>(k_) * 1e-3;
+  road_.advance_to(t0 + 1e-3);
+  for (int i = 0; i < n_sub_; ++i) {
+    advance(t0 + i * h_, h_);
+    for (int j = 0; j < 2; ++j) {
+      ++stats_.phase_steps;
+      if (ph_[j] == SoilPhase::Hop) ++stats_.hop_steps;
+    }
+  }
+  ++k_;
+  return check_bounds(why);
+}
+
+bool Simulator::check_bounds(std::string *why) const {
+  static const char *names[kNState] = {
+      "z_s", "z_c", "phi_c", "theta_c", "z_f", "phi_f", "theta_ff", "theta_rf", "z_d", "theta_d",
+      "dz_s", "dz_c", "dphi_c", "dtheta_c", "dz_f", "dphi_f", "dtheta_ff", "dtheta_rf", "dz_d", "dtheta_d",
+      "soil_u_left", "soil_u_right", "soil_p_left", "soil_p_right", "wheel_node_left", "wheel_node_right",
+      "c_semi"};
+  std::ostringstream o;
+  o.precision(6);
+  const double t = time();
+  for (int i = 0; i < kNState; ++i)
+    if (!std::isfinite(x_[i])) {
+      o << "state " << names[i] << " is " << x_[i] << " at t = " << t << " s";
+      *why = o.str();
+      return false;
+    }
+  const Params &p = model_.params();
+  const int disp[] = {kZs, kZc, kZf, kZd};
+  for (int i : disp)
+    if (std::fabs(x_[i] - eq_.x[i]) > p.limits.body_disp_m) {
+      o << "state " << names[i] << " moved " << x_[i] - eq_.x[i] << " m from equilibrium (bound +-"
+        << p.limits.body_disp_m << " m, limits.body_disp_m) at t = " << t << " s";
+      *why = o.str();
+      return false;
+    }
+  const int ang[] = {kPhiC, kThC, kPhiF, kThFf, kThRf, kThD};
+  for (int i : ang)
+    if (std::fabs(x_[i]) > p.limits.angle_rad) {
+      o << "state " << names[i] << " = " << x_[i] << " rad (bound +-" << p.limits.angle_rad
+        << " rad, limits.angle_rad) at t = " << t << " s";
+      *why = o.str();
+      return false;
+    }
+  const double defl = model_.seat_rel(x_) - model_.seat_rel(eq_.x);
+  if (std::fabs(defl) > p.seat.defl_limit_m) {
+    o << "seat deflection = " << defl << " m (bound +-" << p.seat.defl_limit_m
+      << " m, seat.defl_limit_m) at t = " << t << " s";
+    *why = o.str();
+    return false;
+  }
+  return true;
+}
+
+Outputs Simulator::outputs() const {
+  Model::Inputs in;
+  inputs_at(time(), &in);
+  State dx;
+  Model::Detail det;
+  model_.deriv(x_, in, ph_, &dx, &det);
+  const Layout &L = model_.layout();
+  Outputs o;
+  o.seat_acc_mps2 = dx[kVel + kZs];
+  o.cab_floor_acc_mps2 = dx[kVel + kZc] + L.x_seat * dx[kVel + kPhiC] + L.y_seat * dx[kVel + kThC];
+  o.seat_defl_m = model_.seat_rel(x_) - model_.seat_rel(eq_.x);
+  o.seat_rate_mps = model_.seat_rel_rate(x_);
+  o.c_semi_Nspm = seat_is_semi_active(model_.seat()) ? x_[kCact] : 0.0;
+  o.drum_contact_force_N = det.F_soil[0] + det.F_soil[1];
+  stats_.min_soil_force_N = std::min({stats_.min_soil_force_N, det.F_soil[0], det.F_soil[1]});
+  double qd;
+  road_.at(0, time(), &o.road_left_m, &qd);  // raw profile under the drum
+  road_.at(1, time(), &o.road_right_m, &qd);
+  return o;
+}
+
+}  // namespace plant

@@ -1,0 +1,234 @@
+// The vibratory-roller plant: coordinates, force elements and the fixed-step RK4 integrator with
+// drum-soil phase switching. Every equation carries the tag of its MODEL.md equation (e.g. [S2]).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "params.h"
+#include "road.h"
+
+namespace plant {
+
+enum class Seat { PS, SAS, PS_QZSS, SAS_QZSS };
+bool parse_seat(const std::string &s, Seat *out);
+const char *seat_name(Seat s);
+inline bool seat_is_semi_active(Seat s) { return s == Seat::SAS || s == Seat::SAS_QZSS; }
+inline bool seat_has_qzss(Seat s) { return s == Seat::PS_QZSS || s == Seat::SAS_QZSS; }
+
+/// Mechanical degrees of freedom (MODEL.md section C). Displacements from the unstressed reference
+/// configuration (all springs at free length, soil surface touching), z up, pitch nose-up, roll left-up.
+enum Dof : int {
+  kZs = 0,   ///< seat (driver) vertical, m
+  kZc,       ///< cab CG vertical, m
+  kPhiC,     ///< cab pitch, rad
+  kThC,      ///< cab roll, rad
+  kZf,       ///< front+rear frames (heave at their common CG), m
+  kPhiF,     ///< frames pitch (common: the articulation joint blocks relative pitch), rad
+  kThFf,     ///< front frame roll, rad
+  kThRf,     ///< rear frame roll, rad
+  kZd,       ///< drum CG vertical, m
+  kThD,      ///< drum roll, rad
+  kNDof
+};
+/// State layout: positions, velocities, then the first-order states of massless elements.
+enum StateIdx : int {
+  kPos = 0,
+  kVel = kNDof,
+  kSoilU = 2 * kNDof,      ///< [2] Kelvin-Voigt deflection u of the drum soil, left/right, m
+  kSoilP = kSoilU + 2,     ///< [2] plastic set p of the drum soil, left/right, m
+  kWheelN = kSoilP + 2,    ///< [2] wheel contact node (tyre/soil interface) height, left/right, m
+  kCact = kWheelN + 2,     ///< applied semi-active damping C_semi (actuator state), N s/m
+  kNState
+};
+using State = Eigen::Matrix<double, kNState, 1>;
+using DofVec = Eigen::Matrix<double, kNDof, 1>;
+
+/// Drum-soil contact phases of one drum half (Adam & Kopf, MODEL.md section D).
+/// In contact the loading/unloading split is a continuous complementarity inside deriv() [D3]; only the
+/// contact <-> hop switches are discontinuous and located as events.
+enum class SoilPhase : uint8_t { Contact = 0, Hop = 1 };
+
+/// Quantities reported at the control instants.
+struct Outputs {
+  double seat_acc_mps2, cab_floor_acc_mps2, seat_defl_m, seat_rate_mps, c_semi_Nspm, drum_contact_force_N,
+      road_left_m, road_right_m;
+};
+
+/// Static-equilibrium summary (for tests and the meta file).
+struct Equilibrium {
+  State x;                       ///< equilibrium state (velocities zero)
+  double seat_Z_m;               ///< seat suspension compression Z (Eq. 13), m
+  double cab_mount_defl_m[4];    ///< compression of the cab mounts 1..4 (front L, front R, rear L, rear R)
+  double iso_defl_m[2];          ///< compression of the drum isolators (L, R)
+  double drum_soil_d_m[2];       ///< drum penetration below the virgin surface (L, R)
+  double drum_soil_F_N[2];       ///< drum-soil contact force (L, R)
+  double tyre_defl_m[2];         ///< tyre compression (L, R)
+  double wheel_sinkage_m[2];     ///< wheel sinkage in the soil (L, R)
+  double wheel_F_N[2];           ///< wheel load (L, R)
+  int iterations;
+  double residual;
+};
+
+/// Derived constants (positions, masses) computed once from Params (MODEL.md section G).
+struct Layout {
+  double x_seat, y_seat;          ///< seat attachment relative to the cab CG, m
+  double xc_mount[4], y_mount[4];  ///< cab mounts relative to the cab CG (x) and lateral (y), m
+  double xf_mount[4];             ///< cab mounts relative to the frames' CG, m
+  double xf_drum, xf_wheel;       ///< drum axle / rear axle relative to the frames' CG, m
+  double y_iso[2], y_wheel[2];    ///< lateral positions of drum isolators and rear wheels, m
+  double y_soil[2];               ///< drum-soil contact points (left/right half), m
+  double x_frames_cg;             ///< frames' CG from the articulation joint, m
+  double wheelbase_m;             ///< drum axle to rear axle, m
+  double k_mount[4], c_mount[4], ch_mount[4];
+  DofVec mass;                    ///< diagonal mass matrix [kg, kg m^2]
+  DofVec inv_mass;
+};
+
+/// Tabulated Bekker-Wong/Janosi vertical wheel-soil force F(s), s = sinkage (Eq. 8, MODEL.md W2).
+class WheelSoilTable {
+ public:
+  void build(const WheelParams &w, const WheelSoilParams &s);
+  /// Vertical soil force (N) for sinkage s (m); 0 for s <= 0.
+  double force(double s_m) const {
+    if (s_m <= 0.0) return 0.0;
+    const double x = s_m * inv_ds_;
+    const size_t i = static_cast<size_t>(x);
+    if (i + 1 >= f_.size()) return f_.back() + slope_end_ * (s_m - s_max_);
+    const double fr = x - static_cast<double>(i);
+    return f_[i] + fr * (f_[i + 1] - f_[i]);
+  }
+  /// Direct quadrature of Eq. 8 (the table's source), N.
+  static double integrate(const WheelParams &w, const WheelSoilParams &s, double sinkage_m, int n_points);
+  double s_max() const { return s_max_; }
+
+ private:
+  std::vector<double> f_;
+  double inv_ds_ = 0, s_max_ = 0, slope_end_ = 0;
+};
+
+/// QZSS / passive seat spring (Eq. 12-15, MODEL.md S1-S3).
+struct SeatSpring {
+  bool qzss = false;
+  double k_s = 0, k_n = 0, a = 0, b = 0, c = 0, Z0 = 0, Z_adj = 0;
+  /// Spring force pushing the seat up for compression Z (m), N. [S1]/[S3]
+  double force(double Z) const;
+  /// Tangent stiffness dF/dZ, N/m (analytic derivative of Eq. 15).
+  double stiffness(double Z) const;
+  /// Potential energy, J (for the energy test). [S4]
+  double potential(double Z) const;
+};
+
+class Model {
+ public:
+  Model(const Params &p, Seat seat);
+
+  const Params &params() const { return p_; }
+  const Layout &layout() const { return L_; }
+  const SeatSpring &seat_spring() const { return spring_; }
+  Seat seat() const { return seat_; }
+  const WheelSoilTable &wheel_table() const { return wheel_table_; }
+
+  /// Inputs of one derivative evaluation that do not live in the state.
+  struct Inputs {
+    double q_drum[2], qd_drum[2];    ///< road under the drum halves, m and m/s
+    double q_wheel[2], qd_wheel[2];  ///< road under the rear wheels
+    double c_cmd;                    ///< commanded C_semi, N s/m
+    double f_exc;                    ///< exciter force, N
+  };
+  /// Element forces of one evaluation (diagnostics, outputs).
+  struct Detail {
+    double F_seat, F_soil[2], F_wheel[2];
+  };
+
+  /// State derivative. [E1]
+  void deriv(const State &x, const Inputs &in, const SoilPhase ph[2], State *dx, Detail *det = nullptr) const;
+  /// Event function of a drum half in its phase (switch when > 0): hop -> penetration of the recovering
+  /// surface; contact -> minus the contact force. See MODEL.md D5.
+  double contact_event(const State &x, const Inputs &in, int half, SoilPhase ph) const;
+
+  /// Total mechanical energy (conservative configuration only: elastic drum soil, rigid wheel ground), J.
+  double energy(const State &x, const Inputs &in) const;
+
+  /// Solves the static equilibrium under gravity (loading soil branch, Newton with a finite-difference
+  /// Jacobian). Throws std::runtime_error when it does not converge.
+  Equilibrium equilibrium(const Inputs &in) const;
+
+  /// Seat deflection (seat minus cab floor, positive = extension) and its rate. [S5]
+  double seat_rel(const State &x) const;
+  double seat_rel_rate(const State &x) const;
+
+  /// Exciter force at time t. [X1]
+  double exciter(double t) const { return exc_amp_ * std::sin(exc_omega_ * t); }
+
+ private:
+  Params p_;
+  Seat seat_;
+  Layout L_;
+  SeatSpring spring_;
+  WheelSoilTable wheel_table_;
+  double g_;
+  double c_seat_;                              ///< passive seat damping c_s
+  double kps_h_, kes_h_, ces_h_, renew_rate_;  ///< drum soil per half
+  double inv_ces_h_, kes_over_ces_, inv_cw_;
+  double exc_amp_, exc_omega_;
+  bool semi_active_;
+};
+
+/// Integrates the model between the 1 ms control instants (RK4, fixed step, events located by Illinois
+/// regula falsi on RK4 partial steps), generating the road as it goes.
+class Simulator {
+ public:
+  Simulator(const Params &p, Seat seat);
+
+  const Model &model() const { return model_; }
+  const Equilibrium &equilibrium() const { return eq_; }
+  const State &state() const { return x_; }
+  State &mutable_state() { return x_; }
+  double time() const { return static_cast<double>(k_) * 1e-3; }
+  int64_t control_index() const { return k_; }
+  const SoilPhase *phases() const { return ph_; }
+  Road &road() { return road_; }
+
+  /// Sets the commanded C_semi for the next interval (N s/m); with tau = 0 it applies at once.
+  void set_command(double c_Nspm);
+  /// Outputs at the current control instant (uses the current command).
+  Outputs outputs() const;
+  /// Advances exactly 1 ms. Returns false (and sets *why) when a state leaves its physical bound.
+  bool step_1ms(std::string *why);
+
+  /// Integration statistics.
+  struct Stats {
+    int64_t steps = 0, events = 0, event_evals = 0, hop_steps = 0, phase_steps = 0;
+    double min_soil_force_N = 1e300;
+  };
+  const Stats &stats() const { return stats_; }
+  /// Overrides the fixed step (tests).
+  double step_s() const { return h_; }
+
+ private:
+  Model model_;
+  Road road_;
+  Equilibrium eq_;
+  State x_;
+  SoilPhase ph_[2];
+  int64_t k_ = 0;
+  int n_sub_;
+  double h_;
+  double c_cmd_ = 0.0;
+  mutable Stats stats_;
+  mutable double cache_t_ = -1e300;  ///< time of cache_in_ (inputs at the end of the last RK4 step)
+  mutable Model::Inputs cache_in_{};
+
+  void inputs_at(double t, Model::Inputs *in) const;
+  void rk4(const State &x0, double t0, double h, State *x1) const;
+  void advance(double t0, double h);
+  bool check_bounds(std::string *why) const;
+};
+
+}  // namespace plant

@@ -1,0 +1,154 @@
+// Terrain roughness (MODEL.md section R). See road.h for the equations.
+#include "road.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace plant {
+
+double iso8608_gd_m3(char c) {
+  if (c < 'A' || c > 'H') throw std::invalid_argument("ISO 8608 class must be A..H");
+  // Class A geometric mean 16e-6 m^3 at n0 = 0.1 cycle/m; each class is 4x the previous one.
+  return 16e-6 * std::pow(4.0, c - 'A');
+}
+
+double Gaussian::operator()() {
+  if (have_) {
+    have_ = false;
+    return spare_;
+  }
+  // Box-Muller on two uniforms in (0, 1]: 53-bit mantissas from the standard-defined mt19937_64 stream.
+  const double u1 = (static_cast<double>(eng_() >> 11) + 1.0) * 0x1.0p-53;
+  const double u2 = static_cast<double>(eng_() >> 11) * 0x1.0p-53;
+  const double r = std::sqrt(-2.0 * std::log(u1));
+  const double th = 2.0 * M_PI * u2;
+  spare_ = r * std::sin(th);
+  have_ = true;
+  return r * std::cos(th);
+}
+
+Road::Road(double Gq_m3, double n0_cpm, double n00_cpm, double v_mps, double rho, uint64_t seed, double dt_s,
+           double history_s, bool enabled)
+    : dt_(dt_s), enabled_(enabled), gauss_(seed) {
+  a_ = 2.0 * M_PI * n00_cpm * v_mps;                     // R1
+  b_ = 2.0 * M_PI * n0_cpm * std::sqrt(Gq_m3 * v_mps);    // R1
+  sigma_ = b_ / (2.0 * std::sqrt(a_));                    // sigma^2 = b^2/(4a)
+  inv_dt_ = 1.0 / dt_;
+  decay_ = std::exp(-a_ * dt_);
+  gain_ = b_ * std::sqrt(-std::expm1(-2.0 * a_ * dt_) / (4.0 * a_));
+  rho_ = rho;
+  rho_c_ = std::sqrt(1.0 - rho * rho);
+  const int64_t hist = static_cast<int64_t>(std::ceil(history_s / dt_)) + 2;
+  cap_ = 1;
+  while (cap_ < static_cast<size_t>(hist + 4)) cap_ <<= 1;  // power of two: slot = index & mask
+  mask_ = static_cast<int64_t>(cap_ - 1);
+  for (int j = 0; j < 2; ++j) {
+    buf_[j].assign(cap_, 0.0);
+    sum_[j].assign(cap_, 0.0);
+  }
+  first_index_ = -hist;
+  next_index_ = first_index_;
+  if (enabled_) {  // R3: stationary start
+    const double x1 = gauss_(), x2 = gauss_();
+    q_[0] = sigma_ * x1;
+    q_[1] = sigma_ * (rho_ * x1 + rho_c_ * x2);
+  }
+  // the first sample is the start state; then fill up to t = 0 (+ one sample)
+  buf_[0][0] = q_[0];
+  buf_[1][0] = q_[1];
+  next_index_ = first_index_ + 1;
+  advance_to(dt_);
+}
+
+void Road::push() {
+  if (enabled_) {
+    const double x1 = gauss_(), x2 = gauss_();
+    q_[0] = decay_ * q_[0] + gain_ * x1;                           // R1
+    q_[1] = decay_ * q_[1] + gain_ * (rho_ * x1 + rho_c_ * x2);     // R1, R2
+  }
+  const size_t slot = static_cast<size_t>((next_index_ - first_index_) & mask_);
+  const size_t prev = static_cast<size_t>((next_index_ - 1 - first_index_) & mask_);
+  for (int j = 0; j < 2; ++j) {
+    sum_[j][slot] = sum_[j][prev] + 0.5 * dt_ * (buf_[j][prev] + q_[j]);  // exact for the linear segment
+    buf_[j][slot] = q_[j];
+  }
+  ++next_index_;
+}
+
+void Road::advance_to(double t_s) {
+  // need grid samples i and i+1 around t: i+1 <= next_index_-1
+  const int64_t need = static_cast<int64_t>(std::floor(t_s / dt_)) + 2;
+  while (next_index_ <= need) push();
+}
+
+void Road::locate(double t_s, int64_t *ip, double *frac, size_t *s0, size_t *s1) const {
+  const double x = t_s * inv_dt_;
+  int64_t i = static_cast<int64_t>(x);
+  if (static_cast<double>(i) > x) --i;  // floor for negative times
+  // guard the ends of the window (callers stay inside; clamping keeps a bad call from reading garbage)
+  const int64_t lo = next_index_ - static_cast<int64_t>(cap_) + 1;
+  if (i < lo) i = lo;
+  if (i < first_index_) i = first_index_;
+  if (i + 1 >= next_index_) i = next_index_ - 2;
+  *ip = i;
+  *frac = x - static_cast<double>(i);
+  *s0 = static_cast<size_t>((i - first_index_) & mask_);
+  *s1 = static_cast<size_t>((i + 1 - first_index_) & mask_);
+}
+
+void Road::at(int track, double t_s, double *q_m, double *qdot_mps) const {
+  int64_t i;
+  double fr;
+  size_t s0, s1;
+  locate(t_s, &i, &fr, &s0, &s1);
+  const double q0 = buf_[track][s0], q1 = buf_[track][s1];
+  *q_m = q0 + fr * (q1 - q0);  // R4
+  *qdot_mps = (q1 - q0) / dt_;
+}
+
+double Road::integral(int track, double t_s) const {
+  int64_t i;
+  double fr;
+  size_t s0, s1;
+  locate(t_s, &i, &fr, &s0, &s1);
+  const double q0 = buf_[track][s0], q1 = buf_[track][s1], tau = fr * dt_;
+  return sum_[track][s0] + q0 * tau + 0.5 * (q1 - q0) * fr * tau;
+}
+
+void Road::sample2(double t_s, double q[2], double S[2]) const {
+  int64_t i;
+  double fr;
+  size_t s0, s1;
+  locate(t_s, &i, &fr, &s0, &s1);
+  const double tau = fr * dt_;
+  for (int j = 0; j < 2; ++j) {
+    const double q0 = buf_[j][s0], q1 = buf_[j][s1];
+    q[j] = q0 + fr * (q1 - q0);                              // R4
+    S[j] = sum_[j][s0] + q0 * tau + 0.5 * (q1 - q0) * fr * tau;  // running integral
+  }
+}
+
+void Road::enveloped2(double t_s, double w, double q_m[2], double qdot_mps[2]) const {
+  if (w <= 0.0) {
+    at(0, t_s, &q_m[0], &qdot_mps[0]);
+    at(1, t_s, &q_m[1], &qdot_mps[1]);
+    return;
+  }
+  double qa[2], Sa[2], qb[2], Sb[2];
+  sample2(t_s, qa, Sa);
+  sample2(t_s - w, qb, Sb);
+  const double iw = 1.0 / w;
+  for (int j = 0; j < 2; ++j) {
+    q_m[j] = (Sa[j] - Sb[j]) * iw;       // [R6]
+    qdot_mps[j] = (qa[j] - qb[j]) * iw;
+  }
+}
+
+void Road::enveloped(int track, double t_s, double w, double *q_m, double *qdot_mps) const {
+  double q[2], qd[2];
+  enveloped2(t_s, w, q, qd);
+  *q_m = q[track];
+  *qdot_mps = qd[track];
+}
+
+}  // namespace plant

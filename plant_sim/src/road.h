@@ -1,0 +1,77 @@
+// Terrain roughness for the left and right tracks (MODEL.md section R).
+//
+// First-order filtered white noise (facts §1; the dimensionally consistent form of the paper's Eq. 11):
+//   dq/dt = -a q + b w(t),  a = 2 pi n00 v,  b = 2 pi n0 sqrt(Gq(n0) v),  w: one-sided PSD 1 (intensity 1/2)
+// giving the one-sided spatial PSD  Gq(n) = Gq(n0) n0^2 / (n^2 + n00^2)  (ISO 8608 waviness 2 above n00)
+// and the variance sigma^2 = b^2 / (4 a) = pi n0^2 Gq(n0) / (2 n00).
+// Exact Ornstein-Uhlenbeck update per grid step h (R1):
+//   q <- exp(-a h) q + b sqrt((1 - exp(-2 a h)) / (4 a)) xi,  xi ~ N(0, 1)
+// Left/right (R2): xi_R = rho xi_L + sqrt(1 - rho^2) xi', so both tracks have the same PSD and the
+// correlation coefficient rho between them at every lag (coherence rho^2 at all frequencies).
+// The stationary start (R3): q(0) ~ N(0, sigma^2) with the same correlation.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace plant {
+
+/// ISO 8608 class geometric-mean displacement PSD Gd(n0 = 0.1 cycle/m) in m^3: A = 16e-6 ... H = 262144e-6.
+double iso8608_gd_m3(char road_class);
+
+/// Deterministic N(0,1) source: std::mt19937_64 (sequence fixed by the C++ standard) + Box-Muller.
+class Gaussian {
+ public:
+  explicit Gaussian(uint64_t seed) : eng_(seed) {}
+  double operator()();
+
+ private:
+  std::mt19937_64 eng_;
+  bool have_ = false;
+  double spare_ = 0.0;
+};
+
+/// Two-track OU road sampled on a fixed time grid of step dt (independent of the integrator step), kept in
+/// a ring buffer so the rear wheels can read the road the drum passed `delay` seconds earlier. Linear
+/// interpolation between grid points (R4).
+class Road {
+ public:
+  /// @param Gq_m3 Gq(n0); @param history_s how far back `at()` may look; grid step dt_s.
+  Road(double Gq_m3, double n0_cpm, double n00_cpm, double speed_mps, double rho, uint64_t seed, double dt_s,
+       double history_s, bool enabled);
+  /// Generates grid samples so that times up to t_s can be read (call with non-decreasing t).
+  void advance_to(double t_s);
+  /// Height of track (0 = left, 1 = right) at time t (t may be in [now - history, advanced time]) and its
+  /// slope dq/dt of the grid segment containing t.
+  void at(int track, double t_s, double *q_m, double *qdot_mps) const;
+  /// The profile seen through a contact patch of length v*window_s: its moving average over the last
+  /// window_s seconds [R6], (S(t) - S(t - window)) / window with S the running integral of the piecewise-
+  /// linear profile, and the (continuous) rate (q(t) - q(t - window)) / window. window_s <= 0: raw profile.
+  void enveloped(int track, double t_s, double window_s, double *q_m, double *qdot_mps) const;
+  /// Both tracks at once (one index lookup).
+  void enveloped2(double t_s, double window_s, double q_m[2], double qdot_mps[2]) const;
+  double sigma_m() const { return sigma_; }
+  double a_per_s() const { return a_; }
+  double dt_s() const { return dt_; }
+
+ private:
+  double a_ = 0, b_ = 0, sigma_ = 0, decay_ = 0, gain_ = 0, rho_ = 0, rho_c_ = 0, dt_;
+  bool enabled_;
+  Gaussian gauss_;
+  int64_t first_index_;  ///< grid index of the oldest sample ever generated (t = first_index * dt)
+  int64_t next_index_;   ///< grid index of the next sample to generate
+  size_t cap_;
+  int64_t mask_ = 0;
+  double inv_dt_ = 1.0;
+  std::vector<double> buf_[2];
+  std::vector<double> sum_[2];  ///< running integral of q up to each grid point, m s
+  void locate(double t_s, int64_t *i, double *frac, size_t *s0, size_t *s1) const;
+  double integral(int track, double t_s) const;
+  void sample2(double t_s, double q[2], double S[2]) const;
+  double q_[2] = {0, 0};
+  void push();
+};
+
+}  // namespace plant

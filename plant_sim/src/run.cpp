@@ -1,0 +1,34 @@
+#include "run.h"
+
+#include <cmath>
+
+namespace plant {
+
+RunResult run(Simulator &sim, Controller *ctrl, double duration_s,
+              const std::function<void(double, const Outputs &)> &row, const std::function<void(double)> &progress) {
+  RunResult r;
+  const int64_t n = static_cast<int64_t>(std::llround(duration_s * 1000.0));
+  const int64_t every = n / 200 > 0 ? n / 200 : 1;
+  for (int64_t k = 0;; ++k) {
+    const double t = static_cast<double>(k) * 1e-3;
+    if (ctrl) {
+      const Model &m = sim.model();
+      SensorSample s{k, t, m.seat_rel(sim.state()) - m.seat_rel(sim.equilibrium().x), m.seat_rel_rate(sim.state())};
+      sim.set_command(ctrl->step(s));
+    }
+    row(t, sim.outputs());
+    if (ctrl) ctrl->on_outputs(t, sim.outputs());
+    ++r.rows;
+    if (progress && k % every == 0) progress(static_cast<double>(k) / static_cast<double>(n ? n : 1));
+    if (k == n) break;
+    if (!sim.step_1ms(&r.why)) {
+      r.ok = false;
+      break;
+    }
+  }
+  if (ctrl) ctrl->finish();
+  if (progress) progress(1.0);
+  return r;
+}
+
+}  // namespace plant
