@@ -279,17 +279,33 @@ gdb.execute("kill")
 """
 
 
-def mode_stm32boot(o: argparse.Namespace) -> None:
-    """The MCU image seat_ecu.elf on qemu's STM32F405 SoC model (-M netduinoplus2). That model has no
-    clock tree (RCC reads 0), CAN, TIM6 or IWDG, so the image cannot run its loop there; what it proves
-    on the real image: qemu takes SP/PC from the vector table at 0x08000000, Reset_Handler reaches main,
-    the damper PWM (TIM3, modelled) is set to the failsafe duty BEFORE the clocks are touched, and the
-    clock failure ends in the failsafe path (port_fault_failsafe called from main)."""
+STM32_FAULT_GDB = r"""
+import gdb, json
+gdb.execute("set pagination off")
+gdb.execute("target remote localhost:%(port)d")
+gdb.Breakpoint("*board_clock_init", internal=True)   # the damper PWM is already at the failsafe duty
+gdb.execute("continue", to_string=True)
+gdb.execute("set *(unsigned *)0x40000434 = 0")       # clobber CCR1: the fault handler must restore it
+gdb.Breakpoint("*port_fault_failsafe", internal=True)
+gdb.execute("set $pc = 0x40000000")                  # execute from the XN peripheral region -> fault
+gdb.execute("continue", to_string=True)
+r = {"stop": int(gdb.parse_and_eval("$pc")),
+     "failsafe": int(gdb.parse_and_eval("(unsigned)&port_fault_failsafe")) & ~1,
+     "lr": int(gdb.parse_and_eval("$lr")) & ~1,
+     "fault_handler": int(gdb.parse_and_eval("(unsigned)&Fault_Handler")) & ~1,
+     "ipsr": int(gdb.parse_and_eval("$xpsr")) & 0x1FF}
+gdb.execute("stepi 40", to_string=True)              # run on in port_fault_failsafe
+r["ccr1"] = int(gdb.parse_and_eval("*(unsigned *)0x40000434"))
+open("%(out)s", "w").write(json.dumps(r))
+gdb.execute("kill")
+"""
+
+
+def stm32_session(o: argparse.Namespace, image: Path, script_text: str, name: str) -> dict:
+    """Run seat_ecu.elf on qemu -M netduinoplus2 under gdb-multiarch with a Python gdb script."""
     import json
     import socket
 
-    image = o.image_dir / "seat_ecu.elf"
-    check_image(image, o.source_dir)
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
@@ -297,20 +313,34 @@ def mode_stm32boot(o: argparse.Namespace) -> None:
                           "-gdb", f"tcp:127.0.0.1:{port}", "-kernel", str(image)],
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        script, out = o.work / "boot.py", o.work / "boot.json"
+        script, out = o.work / f"{name}.py", o.work / f"{name}.json"
         out.unlink(missing_ok=True)
-        script.write_text(STM32_GDB % {"port": port, "out": out})
+        script.write_text(script_text % {"port": port, "out": out})
         try:
             subprocess.run(["gdb-multiarch", "-q", "-batch", "-nx", "-x", str(script), str(image)],
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=o.timeout)
         except subprocess.TimeoutExpired:
-            raise TestFailure(f"seat_ecu.elf on netduinoplus2 did not reach main/failsafe in {o.timeout} s")
+            raise TestFailure(f"{name}: seat_ecu.elf on netduinoplus2 did not get there in {o.timeout} s")
         if not out.is_file():
-            raise TestFailure("gdb session failed (no result file)")
-        r = json.loads(out.read_text())
+            raise TestFailure(f"{name}: gdb session failed (no result file)")
+        return json.loads(out.read_text())
     finally:
         q.kill()
         q.wait()
+
+
+def mode_stm32boot(o: argparse.Namespace) -> None:
+    """The MCU image seat_ecu.elf on qemu's STM32F405 SoC model (-M netduinoplus2). That model has no
+    clock tree (RCC reads 0), CAN, TIM6 or IWDG, so the image cannot run its loop there; what it proves
+    on the real image: qemu takes SP/PC from the vector table at 0x08000000, Reset_Handler reaches main,
+    the damper PWM (TIM3, modelled) is set to the failsafe duty BEFORE the clocks are touched, and the
+    clock failure ends in the failsafe path (port_fault_failsafe called from main); and a forced fault
+    (a jump into the execute-never peripheral region, with the PWM compare clobbered first) goes through
+    the vector table to Fault_Handler, which puts the damper back to the failsafe duty."""
+    image = o.image_dir / "seat_ecu.elf"
+    check_image(image, o.source_dir)
+    r = stm32_session(o, image, STM32_GDB, "boot")
+    f = stm32_session(o, image, STM32_FAULT_GDB, "fault")
     checks = [
         (r["pc0"] == r["reset"], f"initial PC 0x{r['pc0']:08x} is Reset_Handler 0x{r['reset']:08x}"),
         (r["sp0"] == r["estack"], f"initial SP 0x{r['sp0']:08x} is _estack 0x{r['estack']:08x}"),
@@ -320,6 +350,10 @@ def mode_stm32boot(o: argparse.Namespace) -> None:
         (r["arr"] == 4199, f"TIM3 ARR = {r['arr']} (4200-count PWM period)"),
         (r["ccr1"] == 2100, f"TIM3 CCR1 = {r['ccr1']} (failsafe 800 N*s/m -> (12800-1600)*3/16 = 2100)"),
         (r["ccer"] & 1 == 1 and r["cr1"] & 1 == 1, "TIM3 channel 1 output and counter enabled"),
+        (f["stop"] == f["failsafe"] and f["ipsr"] != 0 and 0 <= f["lr"] - f["fault_handler"] < 16,
+         f"a forced fault (execute from 0x40000000) enters Fault_Handler -> port_fault_failsafe in handler "
+         f"mode (IPSR {f['ipsr']})"),
+        (f["ccr1"] == 2100, f"the fault path restored TIM3 CCR1 to {f['ccr1']} (failsafe) after it was clobbered"),
     ]
     bad = [m for ok, m in checks if not ok]
     if bad:
