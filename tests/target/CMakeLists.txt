@@ -4,7 +4,7 @@
 set(SEAT_TARGET_IMAGE_DIR "${CMAKE_SOURCE_DIR}/build/cortex-m4/bin" CACHE PATH
     "Directory of the cortex-m4 preset's images (seat_emu_*.elf)")
 set(_port ${CMAKE_SOURCE_DIR}/firmware/port/mps2_an386)
-set(_drv ${CMAKE_CURRENT_SOURCE_DIR}/run_emu_test.py)
+set(_drv ${CMAKE_CURRENT_SOURCE_DIR}/emu_runner.py)
 set(_work ${CMAKE_CURRENT_BINARY_DIR}/emu)
 
 add_test(NAME target.emu_harness
