@@ -190,10 +190,18 @@ def test_fs_too_low_for_wk(capsys, tmp_path):
 
 
 def test_record_too_short_for_psd(capsys, tmp_path):
+    """3 s: a_w & co. still come (a SIL gate on a short run), the PSD is n/a; PSD gates and reports refuse."""
     p = _csv(tmp_path, "short.csv", HDR, _rows(3000))
-    assert_bad_input(capsys, "summary", p, match="too short for a 0.1 Hz PSD")
-    rc, out, _ = run(capsys, "summary", "--resolution", "0.5", p)   # 2 s segments fit
+    rc, out, _ = run(capsys, "summary", "--json", p)
+    d = json.loads(out)[0]
+    assert rc == 0 and d["psd_peak_m2ps3"] is None and d["a_w_mps2"] > 0 and "no PSD" in d["notes"][0]
+    rc, out, _ = run(capsys, "check", p, "--max-aw", "100")
     assert rc == 0
+    assert_bad_input(capsys, "check", p, "--max-aw", "100", "--max-psd-peak", "1", match="too short for a 0.1 Hz PSD")
+    assert_bad_input(capsys, "report", p, "-o", tmp_path / "r", match="too short for a 0.1 Hz PSD")
+    assert not (tmp_path / "r").exists()
+    rc, out, _ = run(capsys, "summary", "--json", "--resolution", "0.5", p)   # 2 s segments fit
+    assert rc == 0 and json.loads(out)[0]["psd_peak_m2ps3"] > 0
 
 
 def test_non_monotonic_time(capsys, tmp_path):

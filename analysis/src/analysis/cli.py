@@ -101,7 +101,7 @@ def format_summary(s: Summary) -> str:
         ("MTVV (1 s running RMS)", f"{_fmt(s.mtvv_mps2)} m/s^2"),
         ("crest factor", _fmt(s.crest_factor, 3)),
         (f"PSD peak {PSD_BAND_HZ[0]:g}-{PSD_BAND_HZ[1]:g} Hz",
-         f"{_fmt(s.psd_peak_m2ps3)} (m/s^2)^2/Hz at {s.psd_peak_hz:.3f} Hz (resolution {s.psd_resolution_hz:g} Hz)"),
+         f"{_fmt(s.psd_peak_m2ps3)} (m/s^2)^2/Hz at {_fmt(s.psd_peak_hz)} Hz (resolution {s.psd_resolution_hz:g} Hz)"),
         ("comfort (ISO 2631-1 Annex C)", s.comfort),
         (f"A(8) for {s.exposure_hours:g} h/day, EU 2002/44/EC",
          f"{_fmt(s.a8_mps2)} m/s^2: {s.a8_status} (action {iso2631.EU_ACTION_VALUE_MPS2}, "
@@ -160,7 +160,7 @@ def _cmd_compare(args) -> int:
     for r in rows:
         print(f"{r['label']:<{lw}}" + "".join(
             f"  {_fmt(r[k]):>10} {r[k + '_reduction_pct']:>7.1f}" for k, _ in _COMPARED)
-              + f"  {r['psd_peak_hz']:9.3f}")
+              + f"  {_fmt(r['psd_peak_hz']):>9}")
     return 0
 
 
@@ -169,6 +169,9 @@ def _cmd_check(args) -> int:
     if s.a_w_mps2 > args.max_aw:
         print(f"FAIL {args.log}: a_w {s.a_w_mps2:.4g} m/s^2 > max {args.max_aw:g} m/s^2")
         return 1
+    if args.max_psd_peak is not None and not math.isfinite(s.psd_peak_m2ps3):
+        raise logs.LogError(args.log, f"record too short for a {args.resolution:g} Hz PSD "
+                                      f"(needs >= {1 / args.resolution:g} s); cannot check --max-psd-peak")
     if args.max_psd_peak is not None and s.psd_peak_m2ps3 > args.max_psd_peak:
         print(f"FAIL {args.log}: PSD peak {s.psd_peak_m2ps3:.4g} (m/s^2)^2/Hz at {s.psd_peak_hz:.3f} Hz "
               f"> max {args.max_psd_peak:g}")
@@ -187,6 +190,10 @@ def _cmd_report(args) -> int:
     if base_path not in paths:
         paths.insert(0, base_path)
     ss = _summaries(paths, args, keep_psd=True, keep_series=True)
+    for s in ss:
+        if s.psd_pxx is None:
+            raise logs.LogError(s.path, f"record too short for a {args.resolution:g} Hz PSD "
+                                        f"(needs >= {1 / args.resolution:g} s); use a coarser --resolution")
     base = ss[paths.index(base_path)]
     out = report.write_report(ss, args.out, baseline=base, title=args.title)
     print(f"wrote {out}")

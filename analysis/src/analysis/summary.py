@@ -101,12 +101,18 @@ class _Summariser:
             self.a_parts.append(seat.astype(np.float32))
 
     def result(self, path, label: str, hours: float, keep_psd: bool) -> Summary:
-        f, pxx = self.welch.result()
-        fp, pp = spectral.peak(f, pxx, PSD_BAND_HZ)
+        notes = []
+        if self.welch.n_segments:
+            f, pxx = self.welch.result()
+            fp, pp = spectral.peak(f, pxx, PSD_BAND_HZ)
+        else:                 # a short record still has a_w & co.; the PSD needs >= 1/resolution seconds
+            f = pxx = None
+            fp = pp = math.nan
+            notes.append(f"record shorter than one {self.welch.nperseg / self.fs_hz:g} s PSD segment: no PSD "
+                         f"(choose a coarser --resolution)")
         aw = self.seat.a_w
         a8 = iso2631.daily_exposure_A8(aw, hours)
         floor = self.floor.a_w
-        notes = []
         if self.seat.crest_factor > 9:
             notes.append("crest factor > 9: ISO 2631-1 asks for VDV/MTVV as the basic evaluation")
         dur = self.seat.n / self.fs_hz
@@ -186,5 +192,10 @@ def summarize(path, weighting: str = "Wk", resolution_hz: float = 0.1, hours: fl
                 s = _Summariser(fs, weighting, resolution_hz, keep_series)
             s.feed(chunk)
         meta = logs.read_meta(path)
-        return s.result(path, label or label_for(path, meta), hours, keep_psd)
+        out = s.result(path, label or label_for(path, meta), hours, keep_psd)
+        status = meta.get("status")
+        if isinstance(status, str) and status != "ok":      # e.g. a diverged plant run's partial CSV
+            out.notes.insert(0, f"plant run status {status!r}" + (f": {meta['divergence']}"
+                                                                 if meta.get("divergence") else ""))
+        return out
     return _wrap(path, run)
