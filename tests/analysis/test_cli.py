@@ -275,3 +275,14 @@ def test_console_script_and_module_from_repo_root(four_logs):
                        capture_output=True, text=True)
     assert r.returncode == 2 and "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert "no-such.csv: no such file" in r.stderr
+
+
+def test_meta_label_and_partial_run_note(capsys, tmp_path, write_csv):
+    t = np.arange(12000) / 1000.0
+    p = write_csv(tmp_path / "x.partial.csv", t, np.sin(t))
+    (tmp_path / "x.partial.csv.meta.json").write_text(json.dumps(
+        {"seat": "sas_qzss", "controller": "firmware", "status": "diverged", "divergence": "seat deflection"}))
+    rc, out, _ = run(capsys, "summary", "--json", p)
+    d = json.loads(out)[0]
+    assert d["label"] == "sas_qzss (firmware)"
+    assert d["notes"][0] == "plant run status 'diverged': seat deflection"
