@@ -1,6 +1,5 @@
 """Log readers: plant CSV validation (every bad-input path, with file and line), LCM eventlogs, candump -L."""
 import math
-import shutil
 import subprocess
 import sys
 from pathlib import Path
