@@ -61,7 +61,10 @@ extern "C" {
 /// firm enough to avoid end-stop strikes, soft enough to keep some isolation.
 #define SEAT_ECU_DEFAULT_FAILSAFE_C_SEMI_Q4 (800u * 16u)
 /// Differentiator cut-off, 0.1 Hz units: 20 Hz (see seat_ecu_diff_init for the justification).
+/// Overridable at build time (-DSEAT_ECU_DEFAULT_EC_CUTOFF_DHZ=...) for cut-off studies.
+#ifndef SEAT_ECU_DEFAULT_EC_CUTOFF_DHZ
 #define SEAT_ECU_DEFAULT_EC_CUTOFF_DHZ 200u
+#endif
 /// Tick period in µs (the differentiator's sample time T and the overrun reference).
 #define SEAT_ECU_DEFAULT_TICK_PERIOD_US 1000u
 /// Status frames every 100 ticks = 10 Hz.
