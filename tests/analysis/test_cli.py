@@ -186,7 +186,7 @@ def test_header_only(capsys, tmp_path):
 
 def test_fs_too_low_for_wk(capsys, tmp_path):
     p = _csv(tmp_path, "slow.csv", HDR, _rows(3000, fs=100.0))
-    assert_bad_input(capsys, "summary", p, match=r"slow.csv: sample rate 100 Hz too low for Wk \(needs >= 250 Hz\)")
+    assert_bad_input(capsys, "summary", p, match=r"slow.csv: sample rate 100 Hz too low for Wk \(needs >= 500 Hz\)")
 
 
 def test_record_too_short_for_psd(capsys, tmp_path):

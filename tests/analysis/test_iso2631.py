@@ -103,9 +103,18 @@ def test_iso8041_sawtooth_bursts(n_teeth, expected):
 
 def test_fs_too_low_for_wk():
     with pytest.raises(ValueError, match="too low for Wk"):
-        I.weighted(np.zeros(1000), 200.0, "Wk")
-    assert I.min_fs_hz("Wk") == 250.0
+        I.weighted(np.zeros(1000), 400.0, "Wk")
+    assert I.min_fs_hz("Wk") == 500.0
+    I.weighted(np.zeros(100), 500.0, "Wk")
     I.weighted(np.zeros(100), 10.0, "Wf")                 # Wf's band ends at 0.63 Hz
+
+
+def test_digital_response_at_min_fs():
+    fs = I.min_fs_hz("Wk")
+    f = np.logspace(-1, math.log10(80), 300)
+    _, h = signal.sosfreqz(I.weighting_sos(fs, "Wk"), worN=f, fs=fs)
+    err = np.abs(np.abs(h) / I.weighting_gain(f, "Wk") - 1)
+    assert err[f <= 30].max() < 0.01 and err.max() < 0.06
 
 
 @pytest.mark.parametrize("bad", [np.array([]), np.array([0.0, np.nan]), np.array([np.inf]), np.zeros((3, 2))])

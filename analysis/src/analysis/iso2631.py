@@ -130,11 +130,12 @@ def weighting_gain(f_hz, name: str = "Wk"):
 
 
 def min_fs_hz(name: str = "Wk") -> float:
-    """Lowest sample rate accepted for a weighting: Nyquist at least 1.25 x the low-pass corner f2.
+    """Lowest sample rate accepted for a weighting: 5 x its low-pass corner f2 (500 Hz for Wk and Wd).
 
-    For Wk/Wd (f2 = 100 Hz) that is 250 Hz; below it the band-limiting low-pass cannot be represented.
+    Reason: the digital filter's gain error against the analog definition (Wk, up to 80 Hz) is 1.4 % at
+    1 kHz and 5.7 % at 500 Hz (below 1 % up to 30 Hz), but 9 % at 400 Hz and 26 % at 250 Hz.
     """
-    return 2.5 * _get(name).f2_hz
+    return 5.0 * _get(name).f2_hz
 
 
 def weighting_sos(fs_hz: float, name: str = "Wk") -> np.ndarray:
