@@ -62,7 +62,7 @@ TEST(BxcanTiming, OneMegabitAndFiveHundredKilobitFrom42MHz) {
   for (auto [rate, want] : {std::pair{BXCAN_1MBIT, 1e6}, std::pair{BXCAN_500KBIT, 5e5}}) {
     const BitTiming t = decode_btr(bxcan_btr(rate), 42e6);
     EXPECT_DOUBLE_EQ(t.bitrate, want);
-    EXPECT_GE(t.sample_point, 0.75);  // CiA 301: 75..90 %
+    EXPECT_GE(t.sample_point, 0.75);  // within 75..90 % (CiA 301 recommends 87.5 %)
     EXPECT_LE(t.sample_point, 0.90);
     EXPECT_EQ(t.sjw, 1u);
   }
