@@ -2,7 +2,7 @@
 /// Register-level driver for the STM32F4 bxCAN1 controller: classic CAN 2.0A, 11-bit IDs.
 ///
 /// - Bit timing for 1 Mbit/s (default) or 500 kbit/s from the 42 MHz APB1 clock, 14 time quanta,
-///   sample point 12/14 = 85.7 % (CiA 301 recommends 87.5 %; 42 MHz allows no closer value with SJW 1), SJW 1 tq.
+///   sample point 12/14 = 85.7 % (CiA 301: 87.5 %, which needs 8 or 16 tq per bit; 42 MHz gives 14, nearest 85.7 %), SJW 1 tq.
 /// - Acceptance filters in 16-bit identifier-list mode: exactly the IDs given to can_init() (4 per
 ///   filter bank, data frames only) reach receive FIFO 0; everything else is dropped in hardware.
 /// - Receive: the FIFO-0 interrupt copies frames into a single-producer/single-consumer ring that the
