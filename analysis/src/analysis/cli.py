@@ -92,6 +92,10 @@ def _fmt(x: float, nd: int = 4) -> str:
     return "n/a" if x is None or not math.isfinite(x) else f"{x:.{nd}g}"
 
 
+def _pct(x: float) -> str:
+    return "n/a" if x is None or not math.isfinite(x) else f"{x:.1f}"
+
+
 def format_summary(s: Summary) -> str:
     """Human-readable table of one summary."""
     rows = [
@@ -139,7 +143,7 @@ def compare_rows(summaries: list[Summary], base: Summary) -> list[dict]:
 def _cmd_summary(args) -> int:
     ss = _summaries(args.logs, args)
     if args.json:
-        print(json.dumps([s.to_dict() for s in ss], indent=2))
+        print(json.dumps([s.to_dict() for s in ss], indent=2, allow_nan=False))
     else:
         print("\n\n".join(format_summary(s) for s in ss))
     return 0
@@ -150,7 +154,9 @@ def _cmd_compare(args) -> int:
     ss = _summaries(paths, args)
     rows = compare_rows(ss, ss[0])
     if args.json:
-        print(json.dumps({"baseline": ss[0].to_dict(), "rows": rows}, indent=2))
+        clean = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()}
+                 for r in rows]
+        print(json.dumps({"baseline": ss[0].to_dict(), "rows": clean}, indent=2, allow_nan=False))
         return 0
     lw = max(len(r["label"]) for r in rows)
     hdr = f"{'log':<{lw}}" + "".join(f"  {name:>10} {'red.%':>7}" for _, name in _COMPARED) + "  f_peak Hz"
@@ -159,7 +165,7 @@ def _cmd_compare(args) -> int:
     print(hdr)
     for r in rows:
         print(f"{r['label']:<{lw}}" + "".join(
-            f"  {_fmt(r[k]):>10} {r[k + '_reduction_pct']:>7.1f}" for k, _ in _COMPARED)
+            f"  {_fmt(r[k]):>10} {_pct(r[k + '_reduction_pct']):>7}" for k, _ in _COMPARED)
               + f"  {_fmt(r['psd_peak_hz']):>9}")
     return 0
 
