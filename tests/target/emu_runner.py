@@ -301,6 +301,21 @@ gdb.execute("kill")
 """
 
 
+def wait_port(port: int, timeout_s: float = 20.0) -> None:
+    """Wait until qemu's gdbstub accepts connections on localhost:port (qemu may start slowly under
+    load); raise TestFailure after timeout_s."""
+    import socket
+
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout_s:
+        try:
+            with socket.create_connection(("127.0.0.1", port), timeout=1.0):
+                return
+        except OSError:
+            time.sleep(0.05)
+    raise TestFailure(f"qemu's gdbstub did not open port {port} within {timeout_s} s")
+
+
 def stm32_session(o: argparse.Namespace, image: Path, script_text: str, name: str) -> dict:
     """Run seat_ecu.elf on qemu -M netduinoplus2 under gdb-multiarch with a Python gdb script."""
     import json
@@ -313,6 +328,7 @@ def stm32_session(o: argparse.Namespace, image: Path, script_text: str, name: st
                           "-gdb", f"tcp:127.0.0.1:{port}", "-kernel", str(image)],
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
+        wait_port(port)
         script, out = o.work / f"{name}.py", o.work / f"{name}.json"
         out.unlink(missing_ok=True)
         script.write_text(script_text % {"port": port, "out": out})
