@@ -215,6 +215,10 @@ def comparison_md(s: dict) -> str:
         for seat, d in sw["seats"].items():
             ys = [v for v in d["a_w_mps2"] if v is not None]
             rng = f"{min(ys):.4f} - {max(ys):.4f}" if ys else "n/a"
+            nfail = len(d["a_w_mps2"]) - len(ys)
+            if nfail:
+                rng += f" ({nfail} of {len(d['a_w_mps2'])} runs failed: " + ", ".join(
+                    f"{x:g}" for x, v in zip(d["x"], d["a_w_mps2"]) if v is None) + ")"
             paper = ("falls" if seat != "sas" else "(not stated)") if name == "fig10_mass" else "rises"
             L.append(f"| {name} | {SEAT_NAME[seat]} | {rng} | {d['trend']['direction']} "
                      f"({_f(d['trend']['monotone_share'], 2)} of steps) | {_f(d['trend']['slope'], 5)} {unit} | {paper} |")
