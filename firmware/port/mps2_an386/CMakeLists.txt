@@ -34,7 +34,10 @@ else()
   message(STATUS "port/mps2_an386: seat_ecu_app not there yet - seat_emu_app skipped")
 endif()
 
-seat_emu_image(seat_emu_bench emu_bench_main.c)
+seat_emu_image(seat_emu_bench emu_bench_main.c ${CMAKE_CURRENT_SOURCE_DIR}/../stm32f405/can_bxcan.c)
+# The MCU's CAN driver is measured too, against RAM stand-ins for its registers.
+target_include_directories(seat_emu_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../stm32f405)
+target_compile_definitions(seat_emu_bench PRIVATE STM32_REGS_FAKE=1)
 if(TARGET seat_ecu_app)
   target_sources(seat_emu_bench PRIVATE app_script.c)
   target_link_libraries(seat_emu_bench PRIVATE seat_ecu_app)

@@ -5,6 +5,8 @@
 ///   fuzzy E EC COUNTS           one fuzzy_c_semi_q4(E, EC) call per vector of VECTORS
 ///   frame TICK COUNTS           one seat_ecu_on_frame() call of the script
 ///   tick TICK MODE NFRAMES COUNTS  one seat_ecu_tick() call (NFRAMES frames it sent)
+///   driver NAME COUNTS          the STM32F405 bxCAN driver (can_bxcan.c, built against RAM stand-ins for
+///                               its registers): RX interrupt for one frame, can_poll_rx, can_send
 /// COUNTS are raw SysTick counts (40 ns each); tools/bench.d/target converts them with the shift and
 /// subtracts the harness overhead measured with the stub. The application runs with a minimal HAL (store
 /// the frame in a mailbox slot, store the damper value), like the MCU port's register writes.
@@ -18,6 +20,10 @@
 #endif
 #ifdef SEAT_EMU_HAVE_APP
 #include "app_script.h"
+#endif
+#ifdef STM32_REGS_FAKE
+#include "can_bxcan.h"
+#include "stm32f4_regs.h"
 #endif
 
 static int32_t g_out = -1;
@@ -138,6 +144,34 @@ static int bench_app(const char *path) {
 }
 #endif
 
+#ifdef STM32_REGS_FAKE
+/* RAM stand-ins for the STM32 registers the driver touches (stm32f4_regs.h, STM32_REGS_FAKE). */
+rcc_regs_t stm32_fake_rcc;
+gpio_regs_t stm32_fake_gpiob;
+can_regs_t stm32_fake_can1;
+nvic_regs_t stm32_fake_nvic;
+
+static void bench_driver(void) {
+  static const uint32_t ids[] = {0x100u};
+  (void)can_init(BXCAN_1MBIT, ids, 1u);
+  static bxcan_frame_t f;
+  for (uint32_t rep = 0; rep < 3u; ++rep) {
+    CAN1->RX[0].RIR = 0x100u << 21;
+    CAN1->RX[0].RDTR = 8u;
+    CAN1->RX[0].RDLR = 0x04030201u;
+    CAN1->RX[0].RDHR = 0x08070605u;
+    CAN1->RF0R = 1u; /* one frame pending; the driver's release write clears it in RAM */
+    uint32_t c = icount_call2((uintptr_t)&CAN1_RX0_IRQHandler, 0u, 0u);
+    out_str("driver rx_isr "); out_u32(c); out_str("\n");
+    c = icount_call2((uintptr_t)&can_poll_rx, (uint32_t)(uintptr_t)&f, 0u);
+    out_str("driver poll_rx "); out_u32(c); out_str("\n");
+    CAN1->TSR = CAN_TSR_TME_ALL; /* all mailboxes empty */
+    c = icount_call2((uintptr_t)&can_send, (uint32_t)(uintptr_t)&f, 0u);
+    out_str("driver send "); out_u32(c); out_str("\n");
+  }
+}
+#endif
+
 int main(void) {
   static char cmd[512];
   char *argv[5];
@@ -149,6 +183,9 @@ int main(void) {
   if (g_out < 0) { emu_fail("seat_emu_bench", "cannot create", argv[3]); return EMU_ERR_OPEN; }
   icount_init();
   calibrate();
+#ifdef STM32_REGS_FAKE
+  bench_driver();
+#endif
   int rc = EMU_OK;
 #ifdef SEAT_EMU_HAVE_FUZZY
   if (rc == EMU_OK && argv[1][0] != '-') { rc = bench_fuzzy(argv[1]); }
