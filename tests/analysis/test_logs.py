@@ -357,3 +357,17 @@ def test_lcm_plant_state_stream_validation(tmp_path, test_lcm_type):
     one = _write_lcm(tmp_path / "one.lcm", [(1, "STATE", T().encode())])
     with pytest.raises(LogError, match="1 sample"):
         list(logs.iter_lcm_plant_state(one, types=[test_lcm_type], channel="STATE"))
+
+
+def test_lcm_plant_state_lost_samples(tmp_path):
+    """A recorder that dropped messages (seen in a real SIL lcm-logger log): named by the seq jump."""
+    ps = next((c for c in logs.load_lcm_types() if c.__name__ == "plant_state"), None)
+    if ps is None:
+        pytest.skip("seat_lcm.plant_state not generated")
+    evs = []
+    for i in list(range(50)) + list(range(90, 120)):
+        m = ps()
+        m.seq, m.t_s = i, i / 1000
+        evs.append((i * 1000, logs.PLANT_STATE_CHANNEL, m.encode()))
+    with pytest.raises(LogError, match=r"sample 50: seq jumps 49 -> 90: 40 sample\(s\) missing"):
+        list(logs.iter_lcm_plant_state(_write_lcm(tmp_path / "gap.lcm", evs)))

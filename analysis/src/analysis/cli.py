@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 
 from analysis import __version__, iso2631, logs
@@ -215,6 +216,9 @@ def main(argv=None) -> int:
     except logs.LogError as e:
         sys.stderr.write(f"{PROG}: error: {e}\n")
         return 2
+    except BrokenPipeError:                      # e.g. `seat-analysis summary ... | head`
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except OSError as e:
         sys.stderr.write(f"{PROG}: error: {e.filename or ''}: {e.strerror or e}\n")
         return 2

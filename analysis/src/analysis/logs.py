@@ -456,6 +456,8 @@ def iter_lcm_plant_state(path, columns=("t_s", "seat_acc_mps2", "cab_floor_acc_m
     def chunks():
         buf = {c: [] for c in want}
         seen = False
+        seq_prev = None
+        i = 0
         for _, tname, _, msg in iter_lcm_events(path, types, channels={channel}):
             if msg is None:
                 raise LogError(path, f"channel {channel}: unknown LCM type (fingerprint not in the project's types)")
@@ -464,6 +466,14 @@ def iter_lcm_plant_state(path, columns=("t_s", "seat_acc_mps2", "cab_floor_acc_m
                 if missing:
                     raise LogError(path, f"channel {channel} ({tname}) has no field(s) {', '.join(missing)}")
                 seen = True
+            seq = getattr(msg, "seq", None)      # plant_state.seq: +1 per sample, so lost messages show
+            if seq is not None and seq_prev is not None and seq != seq_prev + 1:
+                raise LogError(path, f"{channel} sample {i}: seq jumps {seq_prev} -> {seq}: "
+                                     f"{seq - seq_prev - 1} sample(s) missing from the log (the recorder "
+                                     f"dropped messages)" if seq > seq_prev else
+                                     f"{channel} sample {i}: seq goes back {seq_prev} -> {seq}")
+            seq_prev = seq
+            i += 1
             for c in want:
                 buf[c].append(getattr(msg, c))
             if len(buf["t_s"]) >= chunk_rows:
