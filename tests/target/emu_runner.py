@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import struct
 import subprocess
 import sys
@@ -70,6 +71,19 @@ def run_qemu(image: Path, args: list[str], cwd: Path, timeout_s: float,
     return p.returncode, p.stdout
 
 
+def ninja_would_rebuild(build_dir: Path, target: str) -> str:
+    """Steps ``ninja -n`` would run for ``target`` ("" when up to date). The configure-check steps that a
+    dry run always lists when the tree uses CONFIGURE_DEPENDS globs are ignored (a dry run cannot tell
+    whether they would change anything); every compile/link step counts."""
+    p = subprocess.run(["ninja", "-C", str(build_dir), "-n", target], stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True)
+    if p.returncode != 0:
+        return p.stdout or f"ninja -n {target} failed"
+    steps = [ln for ln in p.stdout.splitlines() if re.match(r"^\[\d+/\d+\] ", ln)
+             and "Re-checking globbed directories" not in ln and "Re-running CMake" not in ln]
+    return "\n".join(steps)
+
+
 def check_image(image: Path, source_dir: Path) -> None:
     """Fail when the image is missing, or stale: its cortex-m4 build tree (the image's parent's parent,
     build/cortex-m4) would rebuild it (``ninja -n`` finds work for the image's target)."""
@@ -78,11 +92,18 @@ def check_image(image: Path, source_dir: Path) -> None:
         raise TestFailure(f"emulator image missing: {image}; {hint}")
     build_dir = image.parent.parent
     if (build_dir / "build.ninja").is_file():
-        p = subprocess.run(["ninja", "-C", str(build_dir), "-n", image.stem], stdout=subprocess.PIPE,
-                           stderr=subprocess.STDOUT, text=True)
-        if p.returncode != 0 or "no work to do" not in p.stdout:
+        steps = ninja_would_rebuild(build_dir, image.stem)
+        if steps:
             raise TestFailure(f"emulator image {image} is stale (its build would redo work); {hint}\n"
-                              + p.stdout[-2000:])
+                              + steps[-2000:])
+
+
+def check_host_exe(exe: Path) -> None:
+    """Fail when a host twin is missing. (It belongs to the same build tree as this test, so like every
+    ctest it runs what was last built; a ninja dry run cannot check it here because the host tree uses
+    CONFIGURE_DEPENDS globs, which stop the dry run at "Re-running CMake".)"""
+    if not exe.is_file():
+        raise TestFailure(f"host program missing: {exe}; build the host preset first")
 
 
 def run_checked(cmd: list[str], what: str) -> None:
@@ -121,6 +142,7 @@ def mode_fuzzy(o: argparse.Namespace) -> None:
     sys.path.insert(0, str(Path(__file__).parent))
     from gen_fuzzy_vectors import fuzzy_vectors  # noqa: E402
 
+    check_host_exe(o.host_exe)
     v = fuzzy_vectors()
     (o.work / "vectors.bin").write_bytes(v.astype("<i2").tobytes())
     run_checked([str(o.host_exe), str(o.work / "vectors.bin"), str(o.work / "host.bin")], "host twin")
@@ -202,6 +224,8 @@ def mode_app(o: argparse.Namespace) -> None:
     """Test image 2: bit-exact HAL call records of the application, target vs host."""
     image = o.image_dir / "seat_emu_app.elf"
     check_image(image, o.source_dir)
+    check_host_exe(o.host_exe)
+    check_host_exe(o.gen_exe)
     run_checked([str(o.gen_exe), str(o.work / "script.bin")], "script generator")
     run_checked([str(o.host_exe), str(o.work / "script.bin"), str(o.work / "host.bin")], "host twin")
     console = run_image(image, ["script.bin", "target.bin"], o.work, o.timeout)
