@@ -121,6 +121,20 @@ TEST_P(StateMachine, PersistentBadCrcLeadsToTimeoutAtNPlusOne) {
   EXPECT_EQ(h.counters().crc_errors, c.sensor_timeout_ticks + 1u);
 }
 
+TEST_P(StateMachine, ImplausibleInInitAndDuringRecoveryRestartsK) {
+  const auto c = cfg();
+  Harness h(&c);
+  ASSERT_EQ(h.step(0), c.recovery_samples == 1 ? SEAT_MODE_NORMAL : SEAT_MODE_INIT);
+  ASSERT_EQ(h.step(-c.defl_limit_um - 1), SEAT_MODE_FAILSAFE);  // INIT (or NORMAL) x E3 -> FAILSAFE
+  // Recovery interrupted by another implausible sample: FAILSAFE x E3 stays FAILSAFE, the count restarts.
+  for (uint16_t i = 1; i < c.recovery_samples; ++i) ASSERT_EQ(h.step(0), SEAT_MODE_FAILSAFE) << i;
+  ASSERT_EQ(h.step(c.defl_limit_um + 1), SEAT_MODE_FAILSAFE);
+  for (uint16_t i = 1; i < c.recovery_samples; ++i) ASSERT_EQ(h.step(0), SEAT_MODE_FAILSAFE) << i;
+  ASSERT_EQ(h.step(0), SEAT_MODE_NORMAL);
+  EXPECT_EQ(h.counters().implausible_samples, 2u);
+  EXPECT_EQ(h.counters().sensor_timeouts, 0u);
+}
+
 INSTANTIATE_TEST_SUITE_P(Configs, StateMachine,
                          ::testing::Values(Params{SEAT_ECU_DEFAULT_SENSOR_TIMEOUT_TICKS,
                                                   SEAT_ECU_DEFAULT_RECOVERY_SAMPLES},
