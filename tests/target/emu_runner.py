@@ -72,15 +72,17 @@ def run_qemu(image: Path, args: list[str], cwd: Path, timeout_s: float,
 
 
 def ninja_would_rebuild(build_dir: Path, target: str) -> str:
-    """Steps ``ninja -n`` would run for ``target`` ("" when up to date). The configure-check steps that a
-    dry run always lists when the tree uses CONFIGURE_DEPENDS globs are ignored (a dry run cannot tell
-    whether they would change anything); every compile/link step counts."""
+    """Steps ``ninja -n`` would run for ``target`` ("" when up to date). In a tree with CONFIGURE_DEPENDS
+    globs a dry run always lists the glob check + "Re-running CMake" (it cannot tell whether anything
+    changed): those two are ignored there; elsewhere a CMake re-run counts, as does every compile/link."""
     p = subprocess.run(["ninja", "-C", str(build_dir), "-n", target], stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT, text=True)
     if p.returncode != 0:
         return p.stdout or f"ninja -n {target} failed"
-    steps = [ln for ln in p.stdout.splitlines() if re.match(r"^\[\d+/\d+\] ", ln)
-             and "Re-checking globbed directories" not in ln and "Re-running CMake" not in ln]
+    lines = [ln for ln in p.stdout.splitlines() if re.match(r"^\[\d+/\d+\] ", ln)]
+    globbed = any("Re-checking globbed directories" in ln for ln in lines)
+    steps = [ln for ln in lines if "Re-checking globbed directories" not in ln
+             and not (globbed and "Re-running CMake" in ln)]
     return "\n".join(steps)
 
 
