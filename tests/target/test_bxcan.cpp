@@ -182,6 +182,16 @@ TEST_F(Bxcan, ReceiveCopiesDataFramesAndCountsOverruns) {
   EXPECT_EQ(out.data[2], 3u);
   EXPECT_EQ(out.data[3], 0u);
 
+  for (uint32_t dlc : {0u, 4u, 5u, 15u}) {  // DLC > 8 means 8 bytes (classic CAN)
+    can.RX[0].RDTR = dlc;
+    can.RF0R = 1u;
+    CAN1_RX0_IRQHandler();
+    ASSERT_TRUE(can_poll_rx(&out));
+    const uint32_t len = dlc > 8u ? 8u : dlc;
+    EXPECT_EQ(out.len, len);
+    for (uint32_t i = 0; i < 8; ++i) EXPECT_EQ(out.data[i], i < len ? i + 1u : 0u) << "dlc " << dlc << " byte " << i;
+  }
+
   can.RX[0].RIR = (0x100u << 21) | CAN_RIR_IDE;  // extended ID: dropped
   can.RF0R = 1u;
   CAN1_RX0_IRQHandler();
@@ -199,5 +209,5 @@ TEST_F(Bxcan, ReceiveCopiesDataFramesAndCountsOverruns) {
   int n = 0;
   while (can_poll_rx(&out)) ++n;
   EXPECT_EQ(n, 16);
-  EXPECT_EQ(can_stats()->rx_frames, 2u + 16u);
+  EXPECT_EQ(can_stats()->rx_frames, 2u + 4u + 16u);
 }

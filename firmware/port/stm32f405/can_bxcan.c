@@ -127,12 +127,18 @@ void CAN1_RX0_IRQHandler(void) {
     bxcan_frame_t *f = &g_can.rx[head % RX_RING];
     f->id = rir >> CAN_TIR_STID_SHIFT;
     const uint32_t dlc = rdtr & 0xFu;
-    f->len = (uint8_t)(dlc > 8u ? 8u : dlc);
-    for (uint32_t k = 0; k < 8u; ++k) {
-      const uint32_t w = (k < 4u) ? lo : hi;
-      uint8_t b = 0u;
-      if (k < f->len) { b = (uint8_t)(w >> (8u * (k & 3u))); }
-      f->data[k] = b;
+    const uint32_t len = dlc > 8u ? 8u : dlc;
+    f->len = (uint8_t)len;
+    uint32_t w0 = lo, w1 = hi;  /* bytes beyond len read as 0 */
+    if (len < 4u) {
+      w0 &= (1u << (8u * len)) - 1u;
+      w1 = 0u;
+    } else if (len < 8u) {
+      w1 &= (1u << (8u * (len - 4u))) - 1u;
+    }
+    for (uint32_t k = 0; k < 4u; ++k) {
+      f->data[k] = (uint8_t)(w0 >> (8u * k));
+      f->data[4u + k] = (uint8_t)(w1 >> (8u * k));
     }
     __asm__ volatile("" ::: "memory");  /* publish the frame before the index */
     g_can.rx_head = head + 1u;
