@@ -6,6 +6,8 @@ add_library(fuzzy_core STATIC fuzzy.c fuzzy_tables.c)
 target_include_directories(fuzzy_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fuzzy_core PRIVATE seat_fw_flags)
 set_target_properties(fuzzy_core PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+# The 1 kHz control path is optimised for speed even in the size-optimised firmware image (it is small).
+target_compile_options(fuzzy_core PRIVATE $<$<CONFIG:MinSizeRel>:-O2>)
 
 if(NOT CMAKE_CROSSCOMPILING)
   # fuzzy_ref: double-precision exact reference with a runtime spec (host only).

@@ -77,10 +77,11 @@ void fuzzy_infer_q15(int16_t e_um, int16_t ec_10umps, uint16_t w_q15[FUZZY_TERMS
 
 /// Exact centroid of the union (max) of the output triangles clipped at w_q15 (facts Sec. 4 closed form).
 /// @param w_q15  clip level per output term, Q15; values above 32768 are saturated to 32768.
-/// @return centroid in Q12.4 (1/16 N*s/m), rounded to nearest, saturated to [FUZZY_OUT_MIN_Q4,
-///         FUZZY_OUT_MAX_Q4]; if all w are 0 (impossible for a Ruspini partition) FUZZY_OUT_DEFAULT_Q4.
-/// Scaling: term/overlap areas and moments in Q26 (x24), accumulated in int64 (bound checked by
-/// fuzzygen); both are shifted right together until the moment fits 31 bits, then one 32/32 division.
+/// @return centroid in Q12.4 (1/16 N*s/m), rounded to nearest (within +-1 LSB), saturated to the
+///         attainable range [FUZZY_OUT_ATTAIN_MIN_Q4, FUZZY_OUT_ATTAIN_MAX_Q4]; if all w are 0
+///         (impossible for a Ruspini partition) FUZZY_OUT_DEFAULT_Q4.
+/// Scaling: term/overlap areas and moments in Q30 (x24), accumulated modulo 2^64 (bound checked by
+/// fuzzygen), both rounded to 32 bits by >> FUZZY_OUT_SHIFT, then one 32/32-bit division.
 uint16_t fuzzy_defuzzify_q4(const uint16_t w_q15[FUZZY_TERMS]);
 
 /// The controller step: C_semi for the deflection error and its rate. Pure function, no state.

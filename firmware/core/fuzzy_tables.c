@@ -2,24 +2,9 @@
  * Regenerate: tools/fuzzygen firmware/config/seat_fuzzy.fcl */
 #include "fuzzy_tables.h"
 
-const fuzzy_input_table_t fuzzy_table_e = {
-    {-20000, -10000, 0, 10000, 20000},
-    {214748u, 214748u, 214748u, 214748u},
-};
-
-const fuzzy_input_table_t fuzzy_table_ec = {
-    {-30000, -15000, 0, 15000, 30000},
-    {143166u, 143166u, 143166u, 143166u},
-};
-
-const fuzzy_output_table_t fuzzy_table_out = {
-    {1600u, 6400u, 12800u, 19200u, 24000u},
-    {4800u, 11200u, 12800u, 11200u, 4800u},
-    {0u, 53760000u, 143360000u, 197120000u, 107520000u},
-    {23040000, 17920000, 0, -17920000, -23040000},
-    {4800u, 6400u, 6400u, 4800u},
-    {23040000u, 102400000u, 184320000u, 192000000u},
-};
+const fuzzy_input_table_t fuzzy_table_e = FUZZY_TABLE_E_INIT;
+const fuzzy_input_table_t fuzzy_table_ec = FUZZY_TABLE_EC_INIT;
+const fuzzy_output_table_t fuzzy_table_out = FUZZY_TABLE_OUT_INIT;
 
 /* rule[ec][e], columns e = NB NS Z PS PB:
  *   ec=NB: B  B  MB S  S
@@ -28,9 +13,4 @@ const fuzzy_output_table_t fuzzy_table_out = {
  *   ec=PS: MS S  MS M  B
  *   ec=PB: S  MS MS M  B
  */
-const uint8_t fuzzy_rule[5][5] = {
-    {4u, 4u, 3u, 0u, 0u},
-    {3u, 2u, 1u, 0u, 1u},
-    {3u, 1u, 0u, 1u, 2u},
-    {1u, 0u, 1u, 2u, 4u},
-    {0u, 1u, 1u, 2u, 4u}};
+const uint8_t fuzzy_rule[5][5] = FUZZY_RULE_INIT;

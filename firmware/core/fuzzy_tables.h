@@ -22,6 +22,10 @@
 /// Output universe of C_semi, Q12.4 (1/16 N*s/m).
 #define FUZZY_OUT_MIN_Q4 (1600u)
 #define FUZZY_OUT_MAX_Q4 (24000u)
+/// Attainable centroid range (Q12.4): [c_0 + (c_1 - c_0)/3, c_4 - (c_4 - c_3)/3], the centroids of the
+/// right-angled end sets alone; the step saturates its result to it.
+#define FUZZY_OUT_ATTAIN_MIN_Q4 (3200u)
+#define FUZZY_OUT_ATTAIN_MAX_Q4 (22400u)
 /// Returned if no rule fires (cannot happen with a Ruspini partition): the universe's midpoint.
 #define FUZZY_OUT_DEFAULT_Q4 (12800u)
 
@@ -38,16 +42,26 @@ typedef struct {
   uint32_t recip_q31[4];   ///< 2^31 / segment width, rounded
 } fuzzy_input_table_t;
 
-/// The output partition, in Q12.4 relative to centre[0] (see fuzzy_defuzzify_q4()). Half-widths
-/// L_k = c_k - c_(k-1), R_k = c_(k+1) - c_k, with L_0 = R_4 = 0 (right-angled end sets); U_k = c_k - c_0.
+/// The output partition: coefficients of the closed-form centroid (fuzzy.c), in Q12.4 (q4) or q4 * q4
+/// (q8) relative to centre[0]. Half-widths L_k = c_k - c_(k-1), R_k = c_(k+1) - c_k with L_0 = R_4 = 0
+/// (right-angled end sets), U_k = c_k - c_0, pair width D_k = c_(k+1) - c_k.
 typedef struct {
   uint16_t centre_q4[5];   ///< term centres S..B, Q12.4
-  uint32_t lr_q4[5];       ///< L_k + R_k, Q12.4
-  uint32_t ulr_q8[5];      ///< U_k (L_k + R_k), Q24.8 (q4 * q4)
-  int32_t rl2_q8[5];       ///< R_k^2 - L_k^2, Q24.8
-  uint32_t d_q4[4];        ///< D_k = c_(k+1) - c_k of the pair (k, k+1), Q12.4
-  uint32_t hm_q8[4];       ///< D_k (2 U_k + D_k) = 2 * (pair midpoint - c_0) * D_k, Q24.8
+  uint32_t a_g_q4[5];      ///< 4 (L_k + R_k): coefficient of 3 G_k in the area
+  uint32_t m_g_q8[5];      ///< 4 U_k (L_k + R_k): coefficient of 3 G_k in the moment
+  int32_t m_p_q8[5];       ///< 4 (R_k^2 - L_k^2): coefficient of P_k in the moment
+  uint32_t a_h_q4[4];      ///< 2 D_k: coefficient of 3 H_k (overlap of k, k+1) in the area
+  uint32_t m_h_q8[4];      ///< D_k (2 U_k + D_k): coefficient of 3 H_k in the moment
 } fuzzy_output_table_t;
+
+/// Area and moment (64-bit) are rounded to 32 bits by >> FUZZY_OUT_SHIFT before the one division.
+#define FUZZY_OUT_SHIFT 32u
+
+/// Table initialisers (fuzzy.c keeps its own static copies so the compiler can fold them).
+#define FUZZY_TABLE_E_INIT {{-20000, -10000, 0, 10000, 20000}, {214748u, 214748u, 214748u, 214748u}}
+#define FUZZY_TABLE_EC_INIT {{-30000, -15000, 0, 15000, 30000}, {143166u, 143166u, 143166u, 143166u}}
+#define FUZZY_TABLE_OUT_INIT {{1600u, 6400u, 12800u, 19200u, 24000u}, {19200u, 44800u, 51200u, 44800u, 19200u}, {0u, 215040000u, 573440000u, 788480000u, 430080000u}, {92160000, 71680000, 0, -71680000, -92160000}, {9600u, 12800u, 12800u, 9600u}, {23040000u, 102400000u, 184320000u, 192000000u}}
+#define FUZZY_RULE_INIT {{4u, 4u, 3u, 0u, 0u}, {3u, 2u, 1u, 0u, 1u}, {3u, 1u, 0u, 1u, 2u}, {1u, 0u, 1u, 2u, 4u}, {0u, 1u, 1u, 2u, 4u}}
 
 /// Partition of e (LSB 1 um).
 extern const fuzzy_input_table_t fuzzy_table_e;

@@ -61,6 +61,7 @@ BAD = {
     "bad_off_grid_centre.fcl": "not a multiple of the input LSB 1 um",
     "bad_range_overflow_input.fcl": "overflows the int16 input format",
     "bad_range_overflow_output.fcl": "overflows the output format Q12.4",
+    "bad_centroid_overflow.fcl": "output partition overflows the centroid's Q formats",
     "bad_method.fcl": "METHOD MOM not supported",
     "bad_accu.fcl": "ACCU : BSUM not supported",
     "bad_and.fcl": "AND : PROD not supported",
@@ -116,11 +117,11 @@ def test_check_mode_detects_stale(tmp_path: Path):
     d = tmp_path / "gen"
     assert run(FCL, "--out-dir", d, "--export-dir", d).returncode == 0
     assert run(FCL, "--out-dir", d, "--export-dir", d, "--check").returncode == 0
-    c = d / "fuzzy_tables.c"
+    c = d / "fuzzy_tables.h"
     c.write_text(c.read_text().replace("{4u, 4u, 3u, 0u, 0u}", "{4u, 4u, 3u, 0u, 1u}"))
     before = c.read_text()
     p = run(FCL, "--out-dir", d, "--export-dir", d, "--check")
-    assert p.returncode == 1 and "stale" in p.stderr and "fuzzy_tables.c" in p.stderr
+    assert p.returncode == 1 and "stale" in p.stderr and "fuzzy_tables.h" in p.stderr
     assert c.read_text() == before  # --check writes nothing
 
 
@@ -132,7 +133,7 @@ def test_tables_from_the_paper():
     S, MS, M, MB, B = range(5)
     assert spec.rule == [[B, B, MB, S, S], [MB, M, MS, S, MS], [MB, MS, S, MS, M], [MS, S, MS, M, B],
                          [S, MS, MS, M, B]]
-    src = (TOP / "firmware" / "core" / "fuzzy_tables.c").read_text()
+    src = (TOP / "firmware" / "core" / "fuzzy_tables.h").read_text()
     assert f"{round(2**31 / 10000)}u" in src and f"{round(2**31 / 15000)}u" in src
 
 
@@ -161,7 +162,8 @@ def test_other_rules_and_output_centres(tmp_path: Path):
     assert spec.rule[2][2] == 2 and spec.codes["c_semi"][1] == 7000
     t = fg.output_tables(spec.codes["c_semi"])
     assert t["d"] == [5400, 5800, 6400, 4800] and t["lr"] == [5400, 11200, 12200, 11200, 4800]
-    assert t["ulr"][1] == 5400 * 11200 and t["rl2"][1] == 5800**2 - 5400**2 and t["hm"][1] == 5800 * (2 * 5400 + 5800)
+    assert t["m_g"][1] == 4 * 5400 * 11200 and t["m_p"][1] == 4 * (5800**2 - 5400**2)
+    assert t["m_h"][1] == 5800 * (2 * 5400 + 5800) and t["a_h"][1] == 2 * 5800 and t["shift"] >= 32
     assert (tmp_path / "opt.fll").exists() and (tmp_path / "opt.fis").exists()
 
 
