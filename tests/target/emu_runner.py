@@ -272,6 +272,10 @@ def mode_harness(o: argparse.Namespace) -> None:
     if status != EXIT_TIMEOUT:
         raise TestFailure(f"hung image was not detected: status {status}")
     print(f"harness: hung image killed by the timeout after {time.monotonic() - t0:.1f} s")
+    status, console = run_qemu(hang, ["fault"], o.work, o.timeout)
+    if status != 125 or "fault exception" not in console:
+        raise TestFailure(f"a faulting image should end with status 125 (startup.c), got {status}\n{console}")
+    print("harness: a faulting image ends with status 125 through the start-up's fault handler")
     status, console = run_qemu(fuzzy, ["no-such-file.bin", "x.bin"], o.work, o.timeout)
     if status != 3:
         raise TestFailure(f"missing input should give exit status 3 (EMU_ERR_OPEN), got {status}\n{console}")

@@ -2,7 +2,7 @@
 # The host ctests in tests/target run them (see tests/target/README.md):
 #   seat_emu_fuzzy.elf  test image 1: fuzzy_core over a host-generated vector file
 #   seat_emu_app.elf    test image 2: seat_ecu_app through a scripted frame sequence
-#   seat_emu_hang.elf   never ends (the runner's timeout test)
+#   seat_emu_hang.elf   never ends, or faults with arg `fault` (the runner's timeout/fault tests)
 #   seat_emu_bench.elf  tools/bench target: instruction counts (icount + SysTick, see icount.c)
 add_library(seat_emu_rt STATIC startup.c semihost.c icount.c)
 target_include_directories(seat_emu_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
