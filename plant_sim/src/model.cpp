@@ -330,9 +330,10 @@ Equilibrium Model::equilibrium(const Inputs &in0) const {
     State x = State::Zero();
     x.head<kNDof>() = v.head<kNDof>();
     for (int j = 0; j < 2; ++j) {
-      x[kSoilU + j] = ak ? v[kNDof + j] : 0.0;
+      // static loading branch: u' = 0 gives k_ps (d - u) = k_es u, so u = k_ps d / (k_ps + k_es), p = d - u
       const double d = in.q_drum[j] - (x[kZd] + L_.y_soil[j] * x[kThD]);
-      x[kSoilP + j] = ak ? d - x[kSoilU + j] : 0.0;  // loading branch: p = d - u
+      x[kSoilU + j] = ak ? kps_h_ * d / (kps_h_ + kes_h_) : 0.0;
+      x[kSoilP + j] = ak ? d - x[kSoilU + j] : 0.0;
       x[kWheelN + j] = ws ? v[kNDof + 2 + j] : in.q_wheel[j];
     }
     x[kCact] = in.c_cmd;
@@ -344,7 +345,7 @@ Equilibrium Model::equilibrium(const Inputs &in0) const {
     Vec r;
     for (int i = 0; i < kNDof; ++i) r[i] = dx[kVel + i] * L_.mass[i];
     for (int j = 0; j < 2; ++j) {
-      r[kNDof + j] = ak ? dx[kSoilU + j] * ces_h_ : v[kNDof + j];
+      r[kNDof + j] = v[kNDof + j];  // unused unknown (u is eliminated above)
       r[kNDof + 2 + j] = ws ? dx[kWheelN + j] * p_.wheels.c_Nspm : v[kNDof + 2 + j];
     }
     return r;
@@ -354,12 +355,15 @@ Equilibrium Model::equilibrium(const Inputs &in0) const {
   v[kZc] = v[kZf] = v[kZd] = -0.05;
   v[kZs] = v[kZc] - spring_.Z0;
   for (int j = 0; j < 2; ++j) {
-    v[kNDof + j] = ak ? 1e-3 : 0.0;
+    v[kNDof + j] = 0.0;
     v[kNDof + 2 + j] = ws ? in.q_wheel[j] - 0.03 : 0.0;
   }
   Vec r = residual(v);
+  double W = 0.0;  // total weight: the force scale of the residual tolerance
+  for (int i : {kZs, kZc, kZf, kZd}) W += L_.mass[i] * g_;
+  const double tol = 1e-9 * W;
   int it = 0;
-  for (; it < 200 && r.lpNorm<Eigen::Infinity>() > 1e-7; ++it) {
+  for (; it < 200 && r.lpNorm<Eigen::Infinity>() > tol; ++it) {
     Mat J;
     for (int c = 0; c < N; ++c) {
       Vec vp = v, vm = v;
@@ -382,7 +386,7 @@ Equilibrium Model::equilibrium(const Inputs &in0) const {
     v = vn;
     r = rn;
   }
-  if (!(r.lpNorm<Eigen::Infinity>() <= 1e-6))
+  if (!(r.lpNorm<Eigen::Infinity>() <= 100 * tol))
     throw std::runtime_error("static equilibrium did not converge (residual " +
                              std::to_string(r.lpNorm<Eigen::Infinity>()) + " N)");
   Equilibrium e{};

@@ -421,6 +421,14 @@ Params ParamLoader::build() const {
   p.drum_soil.renewal_length_m = num("drum_soil.renewal_length_m");
   if (p.drum_soil.model == DrumSoilModel::AdamKopf && p.drum_soil.c_es_Nspm <= 0.0)
     fail(def("drum_soil.c_es_Nspm"), "must be > 0 for model adam_kopf (massless series element)");
+  if (p.drum_soil.model == DrumSoilModel::AdamKopf &&
+      p.sim.step_s * (p.drum_soil.k_ps_Npm + p.drum_soil.k_es_Npm) / p.drum_soil.c_es_Nspm > 2.5) {
+    std::ostringstream o;
+    o << "makes the massless soil element too stiff for RK4 at sim.step_s = " << p.sim.step_s
+      << " s (need step*(k_ps+k_es)/c_es <= 2.5, i.e. k_ps <= "
+      << 2.5 * p.drum_soil.c_es_Nspm / p.sim.step_s - p.drum_soil.k_es_Npm << " N/m)";
+    fail(def("drum_soil.k_ps_Npm"), o.str());
+  }
   p.wheels = {num("wheels.k_Npm"), num("wheels.c_Nspm"), num("wheels.radius_m"), num("wheels.width_m")};
   p.wheel_soil = {boolean("wheel_soil.enabled"), num("wheel_soil.k_c"),         num("wheel_soil.k_phi"),
                   num("wheel_soil.n"),           num("wheel_soil.cohesion_Pa"), num("wheel_soil.friction_deg"),

@@ -1,0 +1,15 @@
+# Plant verification suite (owner: PLANT). GoogleTest, compiled with -O2 (also in Debug/ASan) to stay fast.
+if(NOT TARGET plant_core)
+  return()
+endif()
+add_executable(plant_tests
+  wk.cpp test_wk.cpp test_static.cpp test_modes.cpp test_energy.cpp test_qzss.cpp test_road.cpp
+  test_soil.cpp test_convergence.cpp test_cli.cpp)
+target_link_libraries(plant_tests PRIVATE plant_core GTest::gtest_main)
+target_include_directories(plant_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(plant_tests PRIVATE -O2)
+if(TARGET roller_plant)
+  add_dependencies(plant_tests roller_plant)
+  target_compile_definitions(plant_tests PRIVATE ROLLER_PLANT_BIN="$<TARGET_FILE:roller_plant>")
+endif()
+gtest_discover_tests(plant_tests TEST_PREFIX "Plant." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS plant)

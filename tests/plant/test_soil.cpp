@@ -1,0 +1,74 @@
+// Drum-soil phases (Adam & Kopf, MODEL.md D): elastic soil keeps contact, plastic soil under a high
+// exciter force hops, the contact force is never tensile.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "model.h"
+#include "run.h"
+
+using namespace plant;
+
+namespace {
+struct SoilRun {
+  double min_F, hop_fraction, max_F;
+  int64_t events;
+};
+SoilRun run_soil(std::vector<std::pair<std::string, std::string>> ov) {
+  ov.push_back({"sim.duration_s", "4"});
+  Params P = make_params(ov);
+  Simulator sim(P, Seat::PS);
+  SoilRun r{1e300, 0, -1e300, 0};
+  RunResult res = run(sim, nullptr, 4.0, [&](double, const Outputs &o) {
+    r.min_F = std::min(r.min_F, o.drum_contact_force_N);
+    r.max_F = std::max(r.max_F, o.drum_contact_force_N);
+  });
+  EXPECT_TRUE(res.ok) << res.why;
+  r.hop_fraction = double(sim.stats().hop_steps) / double(sim.stats().phase_steps);
+  r.events = sim.stats().events;
+  r.min_F = std::min(r.min_F, sim.stats().min_soil_force_N);
+  return r;
+}
+}  // namespace
+
+TEST(DrumSoil, ElasticStiffSoilKeepsContact) {
+  // eps = 0.9 (k_ps = 9 k_es; stiffer exceeds the RK4 limit of the massless element at 2e-4 s) and a
+  // moderate force: 30 kN amplitude < the 78 kN static drum load
+  const double F0 = 30e3, me = F0 / std::pow(2 * M_PI * 28.0, 2);
+  SoilRun r = run_soil({{"drum_soil.k_ps_Npm", "380.7e6"}, {"exciter.eccentric_moment_kgm", std::to_string(me)},
+                        {"road.enabled", "false"}});
+  EXPECT_EQ(r.hop_fraction, 0.0);
+  EXPECT_EQ(r.events, 0);
+  EXPECT_GT(r.min_F, 20e3);
+}
+
+TEST(DrumSoil, PlasticSoilHighForceHops) {
+  // eps = 0.1 (k_ps = k_es / 9) and 500 kN amplitude (2x the paper's exciter)
+  const double me = 500e3 / std::pow(2 * M_PI * 28.0, 2);
+  SoilRun r = run_soil({{"drum_soil.k_ps_Npm", "4.7e6"}, {"exciter.eccentric_moment_kgm", std::to_string(me)},
+                        {"road.enabled", "false"}});
+  EXPECT_GT(r.hop_fraction, 0.1);
+  EXPECT_GT(r.events, 100);
+  EXPECT_GE(r.min_F, 0.0);
+}
+
+TEST(DrumSoil, ContactForceNeverTensileAtThePaperPoint) {
+  SoilRun r = run_soil({});
+  EXPECT_GT(r.hop_fraction, 0.0);  // the paper's 250 kN exciter on 78 kN static load lifts the drum
+  EXPECT_GE(r.min_F, 0.0);
+}
+
+TEST(DrumSoil, SamePlasticSoilModerateForceHardlyHops) {  // the hop above is caused by the force
+  const double me = 100e3 / std::pow(2 * M_PI * 28.0, 2);
+  SoilRun r = run_soil({{"drum_soil.k_ps_Npm", "4.7e6"}, {"exciter.eccentric_moment_kgm", std::to_string(me)},
+                        {"road.enabled", "false"}});
+  EXPECT_EQ(r.hop_fraction, 0.0);
+}
+
+TEST(DrumSoil, HopIsIndependentOfStepPhase) {
+  // A switch falls at different places inside the step for h and h/2: the located events make the hop
+  // fraction agree.
+  SoilRun a = run_soil({{"road.enabled", "false"}});
+  SoilRun b = run_soil({{"road.enabled", "false"}, {"sim.step_s", "1e-4"}});
+  EXPECT_NEAR(a.hop_fraction, b.hop_fraction, 0.01);
+}
