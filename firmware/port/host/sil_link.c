@@ -335,6 +335,49 @@ static void counts_json(FILE *f, const char *name, const sil_fault_counts_t *c) 
             name, c->passed, c->dropped, c->corrupted, c->duplicated, c->reordered, c->delayed, c->silenced);
 }
 
+static void write_stats(const sil_link_t *l, FILE *f) {
+    fprintf(f,
+            "{\"bus\": \"%s\", \"mode\": \"%s\", \"inject\": \"%s\", \"steps\": %" PRIu64
+            ", \"misses\": %" PRIu64 ", \"late_answers\": %" PRIu64 ", \"cmd_rx\": %" PRIu64
+            ", \"cmd_rejected\": %" PRIu64 ", \"status_rx\": %" PRIu64 ", \"ack_timeouts\": %" PRIu64
+            ",\n \"rtt_us\": {\"n\": %" PRIu64 ", \"p50\": %u, \"p90\": %u, \"p99\": %u, \"p99.9\": %u, \"max\": %u},\n ",
+            l->o.bus_spec, l->o.realtime ? "realtime" : "lockstep", l->o.inject != NULL ? l->o.inject : "",
+            l->st.steps, l->st.misses, l->st.late_answers, l->st.cmd_rx, l->st.cmd_rejected, l->st.status_rx,
+            l->st.ack_timeouts, l->rtt_n, pct(l, 0.5), pct(l, 0.9), pct(l, 0.99), pct(l, 0.999), pct(l, 1.0));
+    counts_json(f, "fault_up", &l->up.counts);
+    fputs(", ", f);
+    counts_json(f, "fault_down", &l->down.counts);
+    if (l->have_counters) {
+        const seat_ecu_counters_msg_t *c = &l->last_counters;
+        fprintf(f,
+                ",\n \"ecu_counters_on_bus\": {\"crc_errors\": %u, \"length_errors\": %u, \"counter_errors\": %u"
+                ", \"sensor_timeouts\": %u, \"implausible_samples\": %u, \"tick_overruns\": %u}",
+                c->crc_errors, c->length_errors, c->counter_errors, c->sensor_timeouts, c->implausible_samples,
+                c->tick_overruns);
+    }
+    if (l->have_status) {
+        fprintf(f, ",\n \"ecu_status_on_bus\": {\"mode\": %u, \"fault_bits\": %u, \"spec_hash\": %u, \"fw\": \"%u.%u.%u\"}",
+                l->last_status.mode, l->last_status.fault_bits, l->last_status.spec_hash,
+                l->last_status.fw_major, l->last_status.fw_minor, l->last_status.fw_patch);
+    }
+    fputs("}\n", f);
+}
+
+char *sil_link_stats_json(const sil_link_t *l) {
+    char *buf = NULL;
+    size_t n = 0;
+    FILE *f = open_memstream(&buf, &n);
+    if (f == NULL) {
+        return NULL;
+    }
+    write_stats(l, f);
+    if (fclose(f) != 0) {
+        free(buf);
+        return NULL;
+    }
+    return buf;
+}
+
 void sil_link_close(sil_link_t *l, const char *stats_path) {
     if (l == NULL) {
         return;
@@ -346,31 +389,7 @@ void sil_link_close(sil_link_t *l, const char *stats_path) {
         snprintf(tmp, sizeof tmp, "%s.tmp", stats_path);
         FILE *f = fopen(tmp, "w");
         if (f != NULL) {
-            fprintf(f,
-                    "{\"bus\": \"%s\", \"mode\": \"%s\", \"inject\": \"%s\", \"steps\": %" PRIu64
-                    ", \"misses\": %" PRIu64 ", \"late_answers\": %" PRIu64 ", \"cmd_rx\": %" PRIu64
-                    ", \"cmd_rejected\": %" PRIu64 ", \"status_rx\": %" PRIu64 ", \"ack_timeouts\": %" PRIu64
-                    ",\n \"rtt_us\": {\"n\": %" PRIu64 ", \"p50\": %u, \"p90\": %u, \"p99\": %u, \"p99.9\": %u, \"max\": %u},\n ",
-                    l->o.bus_spec, l->o.realtime ? "realtime" : "lockstep", l->o.inject != NULL ? l->o.inject : "",
-                    l->st.steps, l->st.misses, l->st.late_answers, l->st.cmd_rx, l->st.cmd_rejected, l->st.status_rx,
-                    l->st.ack_timeouts, l->rtt_n, pct(l, 0.5), pct(l, 0.9), pct(l, 0.99), pct(l, 0.999), pct(l, 1.0));
-            counts_json(f, "fault_up", &l->up.counts);
-            fputs(", ", f);
-            counts_json(f, "fault_down", &l->down.counts);
-            if (l->have_counters) {
-                const seat_ecu_counters_msg_t *c = &l->last_counters;
-                fprintf(f,
-                        ",\n \"ecu_counters_on_bus\": {\"crc_errors\": %u, \"length_errors\": %u, \"counter_errors\": %u"
-                        ", \"sensor_timeouts\": %u, \"implausible_samples\": %u, \"tick_overruns\": %u}",
-                        c->crc_errors, c->length_errors, c->counter_errors, c->sensor_timeouts, c->implausible_samples,
-                        c->tick_overruns);
-            }
-            if (l->have_status) {
-                fprintf(f, ",\n \"ecu_status_on_bus\": {\"mode\": %u, \"fault_bits\": %u, \"spec_hash\": %u, \"fw\": \"%u.%u.%u\"}",
-                        l->last_status.mode, l->last_status.fault_bits, l->last_status.spec_hash,
-                        l->last_status.fw_major, l->last_status.fw_minor, l->last_status.fw_patch);
-            }
-            fputs("}\n", f);
+            write_stats(l, f);
             if (fclose(f) == 0) {
                 (void)rename(tmp, stats_path);
             }

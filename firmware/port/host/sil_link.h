@@ -69,6 +69,9 @@ int sil_link_step(sil_link_t *link, int64_t step, const seat_can_frame_t *sensor
 /// Send BYE, write the statistics as JSON to @p stats_path (NULL = none), close and free.
 void sil_link_close(sil_link_t *link, const char *stats_path);
 
+/// The statistics as one JSON object (malloc'ed text, caller frees; NULL when out of memory).
+char *sil_link_stats_json(const sil_link_t *link);
+
 /// Statistics so far (for the caller's own summary).
 typedef struct {
     uint64_t steps, misses, late_answers, cmd_rx, cmd_rejected, status_rx, ack_timeouts;

@@ -1,0 +1,64 @@
+# SIL tests: the plant (or the transport probe) and seat_ecu_sil as two processes over LCM and vcan0.
+# All drive tools/sil; the vcan ones run in a QEMU guest when the host kernel has no vcan (tools/vcan_vm).
+# They share one RESOURCE_LOCK: lockstep speed and realtime jitter must not fight each other for 2 cores.
+if(NOT TARGET seat_ecu_sil OR NOT TARGET seat_sil_probe)
+  message(STATUS "tests/sil: seat_ecu_sil not built (LCM or the ECU app missing); SIL tests skipped")
+  return()
+endif()
+
+set(_sil ${CMAKE_SOURCE_DIR}/tools/sil)
+set(_py ${SEAT_PYTHON})
+set(_out ${CMAKE_BINARY_DIR}/sil-tests)
+set(_b --build ${CMAKE_BINARY_DIR})
+if(TARGET roller_plant)
+  set(_plant roller)
+else()
+  set(_plant probe)  # until the plant's bus controller exists: the synthetic sensor + in-process comparison
+endif()
+
+function(sil_test name)
+  cmake_parse_arguments(T "" "TIMEOUT;LABELS" "COMMAND;SETUP;REQUIRES" ${ARGN})
+  add_test(NAME ${name} COMMAND ${T_COMMAND})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 180)
+  endif()
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "sil;${T_LABELS}" RESOURCE_LOCK sil_cpu
+                       ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+  if(T_SETUP)
+    set_tests_properties(${name} PROPERTIES FIXTURES_SETUP "${T_SETUP}")
+  endif()
+  if(T_REQUIRES)
+    set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED "${T_REQUIRES}")
+  endif()
+endfunction()
+
+# Transport + host port against an in-process ECU, command by command (independent of the plant).
+sil_test(SIL.LcmProbeLockstep COMMAND ${_py} ${_sil} --bus lcm --seat sas --plant probe --duration 10 ${_b}
+         --out ${_out}/lcm_probe)
+
+# Realtime smoke: 2 s, clean exit, overruns below a generous 10 % of the ticks (a loaded CI machine).
+sil_test(SIL.LcmRealtimeSmoke COMMAND ${_py} ${_sil} --bus lcm --seat sas_qzss --plant ${_plant} --realtime
+         --duration 2 --max-overrun-frac 0.10 ${_b} --out ${_out}/lcm_realtime)
+
+# Fault injection: counters see each fault, FAILSAFE timing, recovery, no crash, a_w next to fault-free.
+foreach(fault none drop corrupt dup reorder silence delay)
+  sil_test(SIL.Fault.${fault} COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/check_faults.py --fault ${fault}
+           ${_b} --plant ${_plant} --out ${_out}/faults TIMEOUT 240)
+endforeach()
+
+if(TARGET roller_plant)
+  # Determinism: 10 s of sas_qzss in lockstep over LCM is bit-identical to --controller firmware.
+  sil_test(SIL.LcmLockstepBitIdentical COMMAND ${_py} ${_sil} --bus lcm --seat sas_qzss --duration 10 --seed 3
+           --reference --require-identical ${_b} --out ${_out}/lcm_lockstep SETUP sil_lcm_run)
+  # The same over vcan0 (in the VM here): the reference runs in the same guest (facts §7: guest libm).
+  sil_test(SIL.VcanLockstepBitIdentical COMMAND ${_py} ${_sil} --bus vcan --seat sas_qzss --duration 10 --seed 3
+           --reference --require-identical ${_b} --out ${_out}/vcan_lockstep TIMEOUT 300 LABELS vm)
+  # a_w gate on the SIL run's plant log (the analysis package's CI check).
+  if(EXISTS ${CMAKE_SOURCE_DIR}/.venv/bin/seat-analysis)
+    sil_test(SIL.AwGate COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/seat-analysis check ${_out}/lcm_lockstep/plant.csv
+             --max-aw 2.0 REQUIRES sil_lcm_run)
+  endif()
+else()
+  sil_test(SIL.VcanProbeLockstep COMMAND ${_py} ${_sil} --bus vcan --seat sas --plant probe --duration 10 ${_b}
+           --out ${_out}/vcan_probe TIMEOUT 300 LABELS vm)
+endif()
