@@ -8,7 +8,7 @@ import json
 import re
 
 import pytest
-from exp_common import ROOT, single_run, tool
+from exp_common import ROOT, generated_rules, single_run, tool
 
 SPEC = """
 [optimize]
@@ -65,10 +65,9 @@ def test_best_fcl_regenerates_tables(opt, tmp_path):
     # regenerate independently from the produced FCL into a fresh folder
     p = tool("fuzzygen", opt / "out" / "best.fcl", "--out-dir", tmp_path / "t", "--export-dir", tmp_path / "t")
     assert p.returncode == 0, p.stderr
-    c = (tmp_path / "t" / "fuzzy_tables.c").read_text()
-    body = re.search(r"fuzzy_rule\[5\]\[5\]\s*=\s*\{(.*?)\};", c, re.S).group(1)
-    assert [int(v) for v in re.findall(r"(\d+)u", body)] == r["best_rules"]
-    assert c == (opt / "out" / "tables" / "fuzzy_tables.c").read_text()  # same FCL -> same tables
+    assert generated_rules(tmp_path / "t") == r["best_rules"]
+    for f in ("fuzzy_tables.c", "fuzzy_tables.h"):  # same FCL -> same tables as tools/optimize made
+        assert (tmp_path / "t" / f).read_text() == (opt / "out" / "tables" / f).read_text()
     # the checked-in tables are untouched
     chk = tool("fuzzygen", "--check")
     assert chk.returncode == 0, chk.stdout + chk.stderr

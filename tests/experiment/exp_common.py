@@ -44,3 +44,16 @@ def read_csv_rows(path: Path) -> list:
 
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
+
+
+def generated_rules(table_dir: Path) -> list:
+    """The 25 rule consequents (row-major rule[ec][e]) in tools/fuzzygen's generated fuzzy_tables.{h,c}."""
+    import re
+
+    text = (Path(table_dir) / "fuzzy_tables.h").read_text() + (Path(table_dir) / "fuzzy_tables.c").read_text()
+    m = (re.search(r"#define\s+FUZZY_RULE_INIT\s*(\{.*?\}\s*\})", text)
+         or re.search(r"fuzzy_rule\[5\]\[5\]\s*=\s*(\{[^;]*\})\s*;", text))
+    assert m, "no rule table found in the generated tables"
+    vals = [int(v) for v in re.findall(r"(\d+)u?", m.group(1))]
+    assert len(vals) == 25, vals
+    return vals

@@ -12,6 +12,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tools"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from experiment_lib import fcl, report, spec  # noqa: E402
 
@@ -72,11 +73,12 @@ def test_fcl_variant_accepted_by_fuzzygen(tmp_path):
     p = subprocess.run([str(ROOT / "tools/fuzzygen"), str(tmp_path / "v.fcl"), "--out-dir", str(tmp_path),
                         "--export-dir", str(tmp_path)], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
-    c = (tmp_path / "fuzzy_tables.c").read_text()
-    body = re.search(r"fuzzy_rule\[5\]\[5\]\s*=\s*\{(.*?)\};", c, re.S).group(1)
-    assert [int(x) for x in re.findall(r"(\d+)u", body)] == rules
+    from exp_common import generated_rules
+
+    assert generated_rules(tmp_path) == rules
     # output centres in Q12.4 (x16) as fuzzygen wrote them
-    assert "{1600u, 5600u, 11200u, 17600u, 24000u}" in c
+    text = (tmp_path / "fuzzy_tables.h").read_text() + (tmp_path / "fuzzy_tables.c").read_text()
+    assert "{1600u, 5600u, 11200u, 17600u, 24000u}" in text
 
 
 def test_trend_and_reductions():
