@@ -128,7 +128,7 @@ def main(argv=None) -> int:
     timings["report_s"] = round(time.perf_counter() - t0, 1)
     timings["experiment_total_s"] = round(time.perf_counter() - t_start, 1)
     summary["timings_s"] = timings
-    (tmp / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=True) + "\n")
+    (tmp / "summary.json").write_text(json.dumps(report.json_safe(summary), indent=2, allow_nan=False) + "\n")
     if out.exists():
         shutil.rmtree(out)
     os.replace(tmp, out)

@@ -54,6 +54,17 @@ ASSUMPTIONS = {
 }
 
 
+def json_safe(x):
+    """``x`` with every NaN/inf float replaced by None (strict JSON), recursively."""
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: json_safe(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [json_safe(v) for v in x]
+    return x
+
+
 def reductions(values: dict, base: str = "ps") -> dict:
     """Percentage reduction of each entry vs ``values[base]``: 100*(base - x)/base."""
     b = values.get(base)
