@@ -1,6 +1,8 @@
 // Every row of firmware/app/STATE_MACHINE.md at its exact tick (1-based tick numbers, one sample per tick).
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "ecu_harness.hpp"
 
 namespace {
@@ -138,7 +140,10 @@ TEST_P(StateMachine, ImplausibleInInitAndDuringRecoveryRestartsK) {
 INSTANTIATE_TEST_SUITE_P(Configs, StateMachine,
                          ::testing::Values(Params{SEAT_ECU_DEFAULT_SENSOR_TIMEOUT_TICKS,
                                                   SEAT_ECU_DEFAULT_RECOVERY_SAMPLES},
-                                           Params{3, 5}, Params{1, 2}, Params{25, 1}));
+                                           Params{3, 5}, Params{1, 2}, Params{25, 1}),
+                         [](const ::testing::TestParamInfo<Params> &info) {
+                           return "N" + std::to_string(info.param.n) + "_K" + std::to_string(info.param.k);
+                         });
 
 // ------------------------------------------------------------------- alive counter at the application ----
 
