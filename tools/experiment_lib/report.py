@@ -30,28 +30,65 @@ PAPER = {
 SEATS = ("ps", "sas", "ps_qzss", "sas_qzss")
 SEAT_NAME = {"ps": "PS", "sas": "SAS", "ps_qzss": "PS + QZSS", "sas_qzss": "SAS + QZSS"}
 
-#: The model assumptions (plant_sim/MODEL.md, facts.md Sec. 1) that explain a difference from the paper.
-ASSUMPTIONS = {
-    "a_w": ("ISO 2631-1 Wk weighting (facts Sec. 3): the paper's Eq. 17 is the unweighted RMS; our a_w applies Wk, "
-            "which attenuates the drum's 28 Hz line and the cab modes above 8 Hz, so reductions by the seat's "
-            "1-3 Hz isolation show more strongly in a_w than in the unweighted RMS. Both are tabulated."),
-    "inertia": ("Unpublished inertias, eccentric moment, Bekker exponent and wheel width (facts Sec. 1, "
-                "plant_sim/MODEL.md parameter table): the cab/frame pitch and roll inputs to the seat depend on them."),
-    "road": ("Road model (facts Sec. 1): Tab. 6 read as 3782.5e-6 m^3 (ISO 8608 class E), first-order "
-             "filtered-noise profile with exact OU discretisation and n00 = 0.011 cycle/m; the paper's "
-             "Eq. 11 is dimensionally wrong, so its effective road intensity is unknown."),
-    "qzss": ("QZSS geometry and static equilibrium solved from Tab. 3 (facts Sec. 1: b = 0.2444 m, c = 0.1784 m, "
-             "Z0 = 0.1735 m) and c_s = 120 N*s/m read for the printed 120 kN*s/m: the residual stiffness at "
-             "the operating point sets the isolation frequency of the QZSS seats."),
-    "controller": ("Controller inputs: the paper's idealised controller uses the true deflection and rate; the "
-                   "firmware sees 1 um-quantised deflection and a filtered differentiator for ec (firmware/app), "
-                   "so its damping lags the ideal one."),
-    "psd": ("PSD estimate: Welch, 0.1 Hz resolution over the whole record (analysis.spectral); the paper's "
-            "3.698 Hz for all four seats suggests a coarse fixed-bin estimate dominated by a vehicle mode, "
-            "whereas our peak frequency moves with each seat's own resonance."),
-    "mass": ("Seat sized for 85 kg: the QZSS is designed for the static load of the 85 kg driver, so lighter or "
-             "heavier drivers sit off the quasi-zero point (Eq. 15) and see a stiffer seat."),
-}
+#: Short names of the model assumptions that explain a difference from the paper (text: :func:`assumptions`).
+ASSUMPTION_KEYS = ("c_s", "excitation", "qzss", "controller", "a_w", "psd", "travel", "mass")
+
+
+def assumptions(s: dict) -> dict:
+    """The named model assumptions, each with the numbers of this run that show its effect.
+
+    Every text names the assumption (plant_sim/MODEL.md, shared/reference/facts.md Sec. 1) and the
+    diagnostic measured here; none of them was used to tune anything.
+    """
+    pp = s["paper_point"]
+
+    def g(cfg, key):
+        return (pp.get(cfg) or {}).get(key)
+
+    cs = g("ps", "c_s_Nspm") or 120.0
+    c_sas, c_sq = g("sas", "c_semi_mean_Nspm"), g("sas_qzss", "c_semi_mean_Nspm")
+    floor = [g(k, "floor_a_w_mps2") for k in SEATS if g(k, "floor_a_w_mps2") is not None]
+    pk_ps = g("ps", "psd_peak_m2ps3")
+    f_pk = sorted({round(g(k, "psd_peak_hz"), 2) for k in SEATS if g(k, "psd_peak_hz") is not None})
+    sf = {k: g(k, "seat_factor") for k in SEATS}
+    out = {
+        "c_s": (f"Passive damping c_s = {cs:g} N*s/m (facts Sec. 1: Tab. 3's '120 kN*s/m' read as 120 N*s/m, "
+                f"zeta ~ 0.09). The fuzzy SAS commands C_semi in 100-1500 N*s/m; its mean here is "
+                f"{_f(c_sas, 0)} N*s/m (SAS) and {_f(c_sq, 0)} N*s/m (SAS + QZSS), i.e. "
+                f"{_f(c_sas / cs if c_sas else None, 1)}x the passive seat's damping. Above sqrt(2) times the seat's "
+                f"natural frequency more damping transmits more base motion, so against this lightly damped passive "
+                f"seat the SAS can lose; the paper's baseline damping is uncertain (the misprint), which moves every SAS reduction. "
+                f"SEAT factors: " + ", ".join(f"{SEAT_NAME[k]} {_f(v, 3)}" for k, v in sf.items()) + "."),
+        "excitation": (f"Excitation level: the exciter's eccentric moment, the cab/frame inertias, the Bekker "
+                       f"exponent and wheel width are not in the paper (facts Sec. 1); the values chosen from data "
+                       f"sheets (plant_sim/config/paper_roller.toml, MODEL.md) give a cab-floor a_w of "
+                       f"{_f(min(floor) if floor else None, 2)}-{_f(max(floor) if floor else None, 2)} m/s^2 here. "
+                       f"Absolute seat levels scale with it: our PS PSD peak is "
+                       f"{_f(pk_ps / PAPER['psd_peak_m2ps3']['ps'] if pk_ps else None, 1)}x the paper's 0.529."),
+        "qzss": ("QZSS: geometry from Tab. 3 (b = 0.2444 m, c = 0.1784 m, Z0 = 0.1735 m, facts Sec. 1) with the "
+                 "static equilibrium solved under the driver's weight; its residual stiffness at that point sets "
+                 "the QZSS seats' isolation frequency, which the paper does not state."),
+        "controller": ("Controller inputs: 'float' uses the true deflection and rate (the paper's idealised "
+                       "controller); the firmware gets 1 um-quantised deflection frames and derives ec with its "
+                       "filtered differentiator (firmware/app), so its damping lags: see the firmware-vs-float table."),
+        "a_w": ("Weighting: our a_w applies ISO 2631-1 Wk (facts Sec. 3); the paper's Eq. 17 is the unweighted RMS. "
+                "Both are tabulated; the reductions differ between them."),
+        "psd": (f"PSD estimate: Welch with 0.1 Hz resolution over the whole record (analysis.spectral). Our 0.5-4 Hz "
+                f"peaks sit at {', '.join(f'{v:g}' for v in f_pk)} Hz; the paper reports 3.698 Hz for all four seats, "
+                f"i.e. a common (vehicle/road) line rather than each seat's own resonance — its estimator and "
+                f"record length are not given."),
+        "travel": ("Seat travel: the plant has no end-stop (bump-stop) model; a run whose seat deflection leaves "
+                   "+-0.15 m (seat.defl_limit_m, the QZSS geometry ends at 0.178 m) stops as diverged and is "
+                   "reported as failed, not clipped. The paper's seat must have had travel in reserve at 5 m/s."),
+        "mass": ("Driver mass: the seat's weight adjustment (seat.weight_adjust = true, a k_s preload) puts every "
+                 "driver at the QZSS design point Z0, so the quasi-zero stiffness follows the driver and a_w(m_s) "
+                 "reflects the mass ratio only; without it, lighter/heavier drivers would sit off the design point."),
+    }
+    return out
+
+
+def _f(v, d=3, suffix=""):
+    return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{d}f}{suffix}"
 
 
 def json_safe(x):
@@ -180,10 +217,6 @@ def _sweep_summary(rows: list, xkey: str) -> dict:
     return {"x": xkey, "seats": seats, "sas_qzss_lowest_everywhere": lowest, "failed": failed}
 
 
-def _f(v, d=3, suffix=""):
-    return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{d}f}{suffix}"
-
-
 def comparison_md(s: dict) -> str:
     """The side-by-side table of our values and the paper's, each difference with its named assumption."""
     pp, red, redf, pk, pkr = (s["paper_point"], s["a_w_reduction_pct"], s["a_w_reduction_pct_float"],
@@ -199,13 +232,13 @@ def comparison_md(s: dict) -> str:
          "## Seat a_w reduction vs the passive seat (paper Sec. 3.2)", "",
          "| seat | a_w ours (m/s², Wk) | unweighted RMS ours (m/s²) | reduction ours (firmware) | reduction ours (float) | reduction paper | explained by |",
          "|---|---|---|---|---|---|---|"]
-    why_red = {"sas": "a_w, controller", "ps_qzss": "a_w, qzss", "sas_qzss": "a_w, qzss, controller"}
+    why_red = {"sas": "c_s, controller, a_w", "ps_qzss": "qzss, a_w", "sas_qzss": "qzss, c_s, controller"}
     for seat in SEATS:
         r = pp.get(seat) or {}
         L.append(f"| {SEAT_NAME[seat]} | {_f(r.get('a_w_mps2'), 4)} | {_f(r.get('rms_mps2'), 4)} | "
                  f"{_f(red.get(seat), 1, ' %') if seat != 'ps' else '-'} | {_f(redf.get(seat), 1, ' %') if seat != 'ps' else '-'} | "
                  f"{_f(PAPER['a_w_reduction_pct'].get(seat), 1, ' %') if seat != 'ps' else '-'} | "
-                 f"{why_red.get(seat, 'inertia, road')} |")
+                 f"{why_red.get(seat, 'excitation')} |")
     L += ["", "Unweighted-RMS reductions (the paper's Eq. 17 as printed): " + ", ".join(
         f"{SEAT_NAME[k]} {_f(v, 1, ' %')}" for k, v in s["rms_reduction_pct"].items()) + ".", "",
           "## Maximum seat-acceleration PSD in 0.5-4 Hz (paper Tab. 7)", "",
@@ -216,9 +249,9 @@ def comparison_md(s: dict) -> str:
         L.append(f"| {SEAT_NAME[seat]} | {_f(r.get('psd_peak_m2ps3'), 4)} | {_f(r.get('psd_peak_hz'), 2)} | "
                  f"{PAPER['psd_peak_m2ps3'][seat]:.3f} | {PAPER['psd_peak_hz']:.3f} | "
                  f"{_f(pkr.get(seat), 1, ' %') if seat != 'ps' else '-'} | "
-                 f"{_f(PAPER['psd_reduction_pct'].get(seat), 1, ' %') if seat != 'ps' else '-'} | psd, road, inertia |")
-    L += ["", "## Fig. 10 trends", "", "| sweep | seat | a_w range ours (m/s²) | trend ours | slope ours | paper |",
-          "|---|---|---|---|---|---|"]
+                 f"{_f(PAPER['psd_reduction_pct'].get(seat), 1, ' %') if seat != 'ps' else '-'} | excitation, psd |")
+    L += ["", "## Fig. 10 trends", "", "| sweep | seat | a_w range ours (m/s²) | trend ours | slope ours | paper | explained by |",
+          "|---|---|---|---|---|---|---|"]
     for name, unit in (("fig10_mass", "m/s² per kg"), ("fig10_speed", "m/s² per m/s")):
         sw = s["sweeps"].get(name)
         if not sw:
@@ -231,9 +264,12 @@ def comparison_md(s: dict) -> str:
                 rng += f" ({nfail} of {len(d['a_w_mps2'])} runs failed: " + ", ".join(
                     f"{x:g}" for x, v in zip(d["x"], d["a_w_mps2"]) if v is None) + ")"
             paper = ("falls" if seat != "sas" else "(not stated)") if name == "fig10_mass" else "rises"
+            why = ["travel"] if nfail else []
+            why += ["mass"] if name == "fig10_mass" else ["excitation"]
             L.append(f"| {name} | {SEAT_NAME[seat]} | {rng} | {d['trend']['direction']} "
-                     f"({_f(d['trend']['monotone_share'], 2)} of steps) | {_f(d['trend']['slope'], 5)} {unit} | {paper} |")
-        L.append(f"| {name} | SAS + QZSS lowest at every point | {sw['sas_qzss_lowest_everywhere']} | | | yes |")
+                     f"({_f(d['trend']['monotone_share'], 2)} of steps) | {_f(d['trend']['slope'], 5)} {unit} | {paper} | "
+                     f"{', '.join(why)} |")
+        L.append(f"| {name} | SAS + QZSS lowest at every point | {sw['sas_qzss_lowest_everywhere']} | | | yes | c_s |")
     L += ["", "## Firmware vs the idealised controller", "",
           "| seat | a_w firmware | a_w float | difference |", "|---|---|---|---|"]
     for seat, d in s["firmware_vs_float"].items():
@@ -245,7 +281,7 @@ def comparison_md(s: dict) -> str:
             f"{r.get('sil_misses')} missed answers, seat acceleration bit-identical to the in-process firmware "
             f"run: {r.get('sil_bit_identical')}" for k, r in sil) + "."]
     L += ["", "## Named model assumptions (the 'explained by' column)", ""]
-    for k, v in ASSUMPTIONS.items():
+    for k, v in s["assumptions"].items():
         L.append(f"- **{k}** — {v}")
     L += ["", "Details of every assumption: `plant_sim/MODEL.md`; checked facts: `shared/reference/facts.md`."]
     if m.get("sil_note"):
@@ -327,9 +363,9 @@ def write_report(out: Path, by_config: dict, sweep_rows: dict, meta: dict, timin
         "psd_reduction_pct": reductions({k: v["psd_peak_m2ps3"] for k, v in pk.items()}),
         "firmware_vs_float": fvf,
         "sweeps": sweeps,
-        "assumptions": ASSUMPTIONS,
         "timings_s": timings,
     }
+    summary["assumptions"] = assumptions(summary)
     comp = comparison_md(summary)
     (out / "comparison.md").write_text(comp)
     plots = _plots(cols, pp, sweeps)
