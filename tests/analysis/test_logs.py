@@ -371,3 +371,37 @@ def test_lcm_plant_state_lost_samples(tmp_path):
         evs.append((i * 1000, logs.PLANT_STATE_CHANNEL, m.encode()))
     with pytest.raises(LogError, match=r"sample 50: seq jumps 49 -> 90: 40 sample\(s\) missing"):
         list(logs.iter_lcm_plant_state(_write_lcm(tmp_path / "gap.lcm", evs)))
+
+
+DATA = Path(__file__).parent / "data"
+
+
+def test_real_sil_candump_excerpt():
+    """A real `candump -L vcan0` excerpt of a SIL run decodes with the project's DBC, lockstep visible."""
+    if not logs.DEFAULT_DBC.is_file():
+        pytest.skip("firmware/protocol/seat_ecu.dbc not there")
+    log = logs.read_candump(DATA / "sil_vcan_excerpt.candump.log")
+    assert {"SEAT_SENSOR", "SEAT_DAMPER_CMD", "SEAT_ECU_STATUS", "SEAT_ECU_COUNTERS"} <= set(log)
+    assert set(log.unknown_ids) <= {0x7F0, 0x7F1, 0x7F2, 0x7F3}      # the SIL's sync frames
+    seq = log["SEAT_SENSOR"]["SampleSeq"]
+    assert np.all(np.diff(seq) == 1)
+    n = min(len(seq), len(log["SEAT_DAMPER_CMD"]["AnsweredSeq"]))
+    np.testing.assert_array_equal(log["SEAT_DAMPER_CMD"]["AnsweredSeq"][:n], seq[:n])   # lockstep: answers each
+    assert np.all(np.abs(log["SEAT_SENSOR"]["Deflection"]) <= 0.2)
+    assert np.all((log["SEAT_DAMPER_CMD"]["CSemi"] >= 0) & (log["SEAT_DAMPER_CMD"]["CSemi"] <= 3000))
+    assert np.all(np.diff(log["SEAT_SENSOR"]["t_s"]) >= 0)
+
+
+def test_real_sil_lcm_excerpt():
+    """A real lcm-logger excerpt: every project channel decodes; the recorder's lost messages are named."""
+    if not any(c.__name__ == "plant_state" for c in logs.load_lcm_types()):
+        pytest.skip("seat_lcm types not generated")
+    p = DATA / "sil_lcm_excerpt.lcmlog"
+    log = logs.read_lcm_log(p)
+    assert {"SEAT_SENSOR", "SEAT_DAMPER_CMD", logs.PLANT_STATE_CHANNEL} <= set(log)
+    st = log[logs.PLANT_STATE_CHANNEL]
+    assert st["type"] == "plant_state" and st["t_s"][0] == 0.0
+    np.testing.assert_allclose(np.diff(st["t_s"][:100]), 1e-3, rtol=1e-9)
+    # this recording lost 40 plant-state messages after seq 117 (UDP multicast under load)
+    with pytest.raises(LogError, match=r"sample 118: seq jumps 117 -> 158: 40 sample\(s\) missing"):
+        list(logs.iter_lcm_plant_state(p))
