@@ -29,3 +29,22 @@ add_executable(fuzzy_bench bench_fuzzy.cpp)
 target_link_libraries(fuzzy_bench PRIVATE fuzzy_core ${FUZZYLITE_LIB})
 # fuzzylite's headers trip some of our warnings
 target_compile_options(fuzzy_bench PRIVATE -Wno-unused-parameter -Wno-deprecated-declarations -Wno-overloaded-virtual)
+
+# Another spec through the whole generator -> firmware path: tables for tests/fuzzy/alt_spec.fcl are
+# generated at build time next to copies of fuzzy.{c,h} (so "fuzzy_tables.h" resolves to them).
+set(_alt ${CMAKE_CURRENT_BINARY_DIR}/alt_spec)
+add_custom_command(
+  OUTPUT ${_alt}/fuzzy_tables.h ${_alt}/fuzzy_tables.c ${_alt}/fuzzy.c ${_alt}/fuzzy.h
+  COMMAND ${SEAT_PYTHON} ${PROJECT_SOURCE_DIR}/tools/fuzzygen ${CMAKE_CURRENT_SOURCE_DIR}/alt_spec.fcl
+          --out-dir ${_alt} --export-dir ${_alt}
+  COMMAND ${CMAKE_COMMAND} -E copy ${PROJECT_SOURCE_DIR}/firmware/core/fuzzy.c ${PROJECT_SOURCE_DIR}/firmware/core/fuzzy.h ${_alt}/
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/alt_spec.fcl ${PROJECT_SOURCE_DIR}/tools/fuzzygen
+          ${PROJECT_SOURCE_DIR}/firmware/core/fuzzy.c ${PROJECT_SOURCE_DIR}/firmware/core/fuzzy.h
+  COMMENT "fuzzygen: alt_spec.fcl -> ${_alt}"
+  VERBATIM)
+add_library(fuzzy_core_alt STATIC ${_alt}/fuzzy.c ${_alt}/fuzzy_tables.c)
+target_include_directories(fuzzy_core_alt PUBLIC ${_alt})
+target_link_libraries(fuzzy_core_alt PRIVATE seat_fw_flags)
+add_executable(fuzzy_alt_tests test_fuzzy_alt_spec.cpp)
+target_link_libraries(fuzzy_alt_tests PRIVATE fuzzy_core_alt fuzzy_ref GTest::gtest_main)
+gtest_discover_tests(fuzzy_alt_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS fuzzy)
