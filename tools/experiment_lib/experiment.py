@@ -83,6 +83,7 @@ def main(argv=None) -> int:
     ap.add_argument("--plant", help="roller_plant binary (default: <build>/bin/roller_plant)")
     ap.add_argument("--no-sweeps", action="store_true", help="skip the Fig. 10 sweeps")
     ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--strict", action="store_true", help="exit 1 when any run failed (default: report them, exit 0)")
     a = ap.parse_args(argv)
     t_start = time.perf_counter()
     out = Path(a.out)
@@ -128,15 +129,22 @@ def main(argv=None) -> int:
     timings["report_s"] = round(time.perf_counter() - t0, 1)
     timings["experiment_total_s"] = round(time.perf_counter() - t_start, 1)
     summary["timings_s"] = timings
+    failed = [{"run": r.get("label"), "error": r.get("error")}
+              for r in pp_rows + [r for rows in sweep_rows.values() for r in rows] if r.get("status") != "ok"]
+    summary["failed_runs"] = failed
     (tmp / "summary.json").write_text(json.dumps(report.json_safe(summary), indent=2, allow_nan=False) + "\n")
     if out.exists():
         shutil.rmtree(out)
     os.replace(tmp, out)
     shutil.rmtree(work, ignore_errors=True)
-    failed = [r["label"] for r in pp_rows + [r for rows in sweep_rows.values() for r in rows] if r.get("status") != "ok"]
     print(f"experiment: report {out / 'index.html'}, {out / 'comparison.md'} ({timings['experiment_total_s']} s"
-          f"{', ' + str(len(failed)) + ' failed runs' if failed else ''})")
-    return 1 if failed else 0
+          f"{', ' + str(len(failed)) + ' failed runs (listed in summary.json)' if failed else ''})")
+    pp_failed = [r for r in pp_rows if r.get("status") != "ok"]
+    if pp_failed:  # without the paper point there is no comparison: always an error
+        print("experiment: paper-point runs failed: " + "; ".join(f"{r['label']}: {r.get('error')}" for r in pp_failed),
+              file=sys.stderr)
+        return 1
+    return 1 if (failed and a.strict) else 0
 
 
 if __name__ == "__main__":

@@ -284,6 +284,9 @@ def comparison_md(s: dict) -> str:
     for k, v in s["assumptions"].items():
         L.append(f"- **{k}** — {v}")
     L += ["", "Details of every assumption: `plant_sim/MODEL.md`; checked facts: `shared/reference/facts.md`."]
+    nf = sum(len(sw.get("failed", [])) for sw in s["sweeps"].values())
+    if nf:
+        L += ["", f"{nf} sweep runs failed (errors in summary.json and sweeps/*.csv); the trends above use the others."]
     if m.get("sil_note"):
         L += ["", f"Note: {m['sil_note']}."]
     return "\n".join(L) + "\n"
