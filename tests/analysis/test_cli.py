@@ -117,9 +117,12 @@ def test_report(capsys, four_logs, tmp_path):
     for label in ("ps", "sas", "ps_qzss", "sas_qzss"):
         assert f"<b>{label}</b>" in text
     assert "(-60.0 %)" in text                                   # sas_qzss a_w vs ps
-    # deterministic: the same logs give the same bytes
-    rc, _, _ = run(capsys, "report", *four_logs, "-o", tmp_path / "rep2")
-    assert (tmp_path / "rep2" / "index.html").read_bytes() == text.encode()
+
+
+def test_report_deterministic(capsys, four_logs, tmp_path):
+    for d in ("a", "b"):
+        assert run(capsys, "report", four_logs[3], "-o", tmp_path / d)[0] == 0
+    assert (tmp_path / "a" / "index.html").read_bytes() == (tmp_path / "b" / "index.html").read_bytes()
 
 
 def test_report_failure_leaves_existing_report(capsys, four_logs, tmp_path):
@@ -286,3 +289,11 @@ def test_meta_label_and_partial_run_note(capsys, tmp_path, write_csv):
     d = json.loads(out)[0]
     assert d["label"] == "sas_qzss (firmware)"
     assert d["notes"][0] == "plant run status 'diverged': seat deflection"
+
+
+def test_cli_constants_match_the_modules():
+    from analysis import iso2631, summary
+    assert cli.WEIGHTING_NAMES == tuple(sorted(iso2631.WEIGHTINGS))
+    assert cli.PSD_BAND_HZ == summary.PSD_BAND_HZ
+    assert (cli.EU_ACTION_VALUE_MPS2, cli.EU_LIMIT_VALUE_MPS2) == (iso2631.EU_ACTION_VALUE_MPS2,
+                                                                  iso2631.EU_LIMIT_VALUE_MPS2)

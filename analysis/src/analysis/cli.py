@@ -10,8 +10,12 @@ import math
 import os
 import sys
 
-from analysis import __version__, iso2631, logs
-from analysis.summary import PSD_BAND_HZ, Summary, summarize
+from analysis import __version__, logs
+
+# scipy/matplotlib load lazily (inside the commands): `--help`, `--version` and argument errors stay fast.
+WEIGHTING_NAMES = ("Wd", "Wf", "Wk")        # = sorted(analysis.iso2631.WEIGHTINGS), checked by a test
+PSD_BAND_HZ = (0.5, 4.0)                     # = analysis.summary.PSD_BAND_HZ, checked by a test
+EU_ACTION_VALUE_MPS2, EU_LIMIT_VALUE_MPS2 = 0.5, 1.15   # = analysis.iso2631's, checked by a test
 
 PROG = "seat-analysis"
 
@@ -42,7 +46,7 @@ def _hours(text: str) -> float:
 
 
 def _common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--weighting", choices=sorted(iso2631.WEIGHTINGS), default="Wk",
+    p.add_argument("--weighting", choices=WEIGHTING_NAMES, default="Wk",
                    help="frequency weighting of the seat acceleration (default Wk, vertical)")
     p.add_argument("--resolution", type=_positive, default=0.1, metavar="HZ",
                    help="PSD frequency resolution in Hz (default 0.1; the record must be >= 1/HZ s)")
@@ -84,7 +88,9 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def _summaries(paths, args, **kw) -> list[Summary]:
+def _summaries(paths, args, **kw) -> list:
+    from analysis.summary import summarize
+
     return [summarize(p, weighting=args.weighting, resolution_hz=args.resolution, hours=args.hours, **kw)
             for p in paths]
 
@@ -97,7 +103,7 @@ def _pct(x: float) -> str:
     return "n/a" if x is None or not math.isfinite(x) else f"{x:.1f}"
 
 
-def format_summary(s: Summary) -> str:
+def format_summary(s) -> str:
     """Human-readable table of one summary."""
     rows = [
         (f"a_w ({s.weighting}, ISO 2631-1)", f"{_fmt(s.a_w_mps2)} m/s^2"),
@@ -109,8 +115,8 @@ def format_summary(s: Summary) -> str:
          f"{_fmt(s.psd_peak_m2ps3)} (m/s^2)^2/Hz at {_fmt(s.psd_peak_hz)} Hz (resolution {s.psd_resolution_hz:g} Hz)"),
         ("comfort (ISO 2631-1 Annex C)", s.comfort),
         (f"A(8) for {s.exposure_hours:g} h/day, EU 2002/44/EC",
-         f"{_fmt(s.a8_mps2)} m/s^2: {s.a8_status} (action {iso2631.EU_ACTION_VALUE_MPS2}, "
-         f"limit {iso2631.EU_LIMIT_VALUE_MPS2})"),
+         f"{_fmt(s.a8_mps2)} m/s^2: {s.a8_status} (action {EU_ACTION_VALUE_MPS2}, "
+         f"limit {EU_LIMIT_VALUE_MPS2})"),
         ("SEAT factor (ISO 10326-1)", f"{_fmt(s.seat_factor, 3)} (floor a_w {_fmt(s.floor_a_w_mps2)} m/s^2)"),
     ]
     w = max(len(k) for k, _ in rows)
@@ -128,7 +134,7 @@ _COMPARED = [("a_w_mps2", "a_w"), ("rms_mps2", "RMS"), ("vdv_mps175", "VDV"), ("
              ("psd_peak_m2ps3", "PSD peak")]
 
 
-def compare_rows(summaries: list[Summary], base: Summary) -> list[dict]:
+def compare_rows(summaries: list, base) -> list[dict]:
     """Per log: each metric and its reduction in % vs `base`."""
     out = []
     for s in summaries:
