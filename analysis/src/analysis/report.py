@@ -182,7 +182,8 @@ def render_html(ss: list[Summary], baseline: Summary | None = None, title: str =
         "<!DOCTYPE html><html><head><meta charset='utf-8'>",
         f"<title>{html.escape(title)}</title><style>{css}</style></head><body>",
         f"<h1>{html.escape(title)}</h1>",
-        f"<p>Baseline for the reductions: <b>{html.escape(base.label)}</b>. Weighting {ss[0].weighting} "
+        f"<p>In parentheses: change vs <b>{html.escape(base.label)}</b> in % (negative = reduction, "
+        f"as the paper's reductions). Weighting {ss[0].weighting} "
         "(ISO 2631-1 / ISO 8041, causal digital filter); the unweighted RMS is the paper's Eq. (17) as printed. "
         f"PSD: Welch, Hann window, 50 % overlap, resolution {ss[0].psd_resolution_hz:g} Hz, one-sided, "
         "(m/s²)²/Hz. VDV: 4th-power dose; MTVV: max 1 s running RMS; crest factor on the weighted signal; "
