@@ -41,9 +41,11 @@ sil_test(SIL.LcmRealtimeSmoke COMMAND ${_py} ${_sil} --bus lcm --seat sas_qzss -
          --duration 2 --max-overrun-frac 0.10 ${_b} --out ${_out}/lcm_realtime)
 
 # Fault injection: counters see each fault, FAILSAFE timing, recovery, no crash, a_w next to fault-free.
-foreach(fault none drop corrupt dup reorder silence delay)
+sil_test(SIL.Fault.none COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/check_faults.py --fault none
+         ${_b} --plant ${_plant} --out ${_out}/faults SETUP sil_faultfree)
+foreach(fault drop corrupt dup reorder silence delay)
   sil_test(SIL.Fault.${fault} COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/check_faults.py --fault ${fault}
-           ${_b} --plant ${_plant} --out ${_out}/faults TIMEOUT 240)
+           ${_b} --plant ${_plant} --out ${_out}/faults REQUIRES sil_faultfree)
 endforeach()
 
 if(TARGET roller_plant)
@@ -51,12 +53,19 @@ if(TARGET roller_plant)
   sil_test(SIL.LcmLockstepBitIdentical COMMAND ${_py} ${_sil} --bus lcm --seat sas_qzss --duration 10 --seed 3
            --reference --require-identical ${_b} --out ${_out}/lcm_lockstep SETUP sil_lcm_run)
   # The same over vcan0 (in the VM here): the reference runs in the same guest (facts §7: guest libm).
-  sil_test(SIL.VcanLockstepBitIdentical COMMAND ${_py} ${_sil} --bus vcan --seat sas_qzss --duration 10 --seed 3
-           --reference --require-identical ${_b} --out ${_out}/vcan_lockstep TIMEOUT 300 LABELS vm)
+  # ASan/UBSan builds: the instrumented plant under QEMU TCG would take minutes, so the asan preset runs
+  # the transport probe over vcan0 instead (the ASan'd seat_ecu_sil and sil_link still run in the guest).
+  if(NOT SEAT_SANITIZE)
+    sil_test(SIL.VcanLockstepBitIdentical COMMAND ${_py} ${_sil} --bus vcan --seat sas_qzss --duration 10 --seed 3
+             --reference --require-identical ${_b} --out ${_out}/vcan_lockstep TIMEOUT 300 LABELS vm)
+  else()
+    sil_test(SIL.VcanProbeLockstep COMMAND ${_py} ${_sil} --bus vcan --seat sas --plant probe --duration 5 ${_b}
+             --out ${_out}/vcan_probe TIMEOUT 300 LABELS vm)
+  endif()
   # a_w gate on the SIL run's plant log (the analysis package's CI check).
   if(EXISTS ${CMAKE_SOURCE_DIR}/.venv/bin/seat-analysis)
-    sil_test(SIL.AwGate COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/seat-analysis check ${_out}/lcm_lockstep/plant.csv
-             --max-aw 2.0 REQUIRES sil_lcm_run)
+    sil_test(SIL.AwGate COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/aw_gate.py ${_b} --sil-dir ${_out}/lcm_lockstep
+             --seat sas_qzss --duration 10 --seed 3 REQUIRES sil_lcm_run)
   endif()
 else()
   sil_test(SIL.VcanProbeLockstep COMMAND ${_py} ${_sil} --bus vcan --seat sas --plant probe --duration 10 ${_b}

@@ -132,8 +132,14 @@ def check(a):
           f"counter={last['counter_errors']} lost={last['lost_frames']} timeouts={last['sensor_timeouts']} "
           f"plant: misses={pb.get('misses')} late={pb.get('late_answers')} cmd_rejected={pb.get('cmd_rejected')} "
           f"first_failsafe={first_fs_in_window} a_w={aw}")
-    if a.fault != "none" and a.plant == "roller":
-        rc0, res0 = run_sil(a, "", os.path.join(a.out, a.fault + "_faultfree"))
+    if a.fault != "none":
+        # The fault-free run is SIL.Fault.none's (ctest fixture); run it here only when it is missing.
+        ref = os.path.join(a.out, "none", "result.json")
+        if os.path.exists(ref):
+            with open(ref) as f:
+                res0 = json.load(f)
+        else:
+            res0 = run_sil(a, "", os.path.join(a.out, "none"))[1]
         print(f"check_faults: a_w with {a.fault}: {aw}  fault-free: {res0.get('a_w_mps2')} m/s^2")
     for f_ in fails:
         print("FAIL:", f_)
