@@ -1,0 +1,44 @@
+"""tools/controller_surface on a small grid: files written, CSV shape, accuracy within the issue's 0.5 N*s/m."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+TOP = Path(__file__).resolve().parents[2]
+EVALS = ([Path(os.environ["SEAT_FUZZY_EVAL"])] if os.environ.get("SEAT_FUZZY_EVAL") else []) + [
+    TOP / "build" / p / "bin" / "seat_fuzzy_eval" for p in ("dev", "release", "asan")]
+EVAL = next((p for p in EVALS if p.exists()), None)
+
+
+@pytest.mark.skipif(EVAL is None, reason="seat_fuzzy_eval not built (run tools/test or build the dev preset)")
+def test_surface_small(tmp_path: Path):
+    out = tmp_path / "ctrl"
+    p = subprocess.run([sys.executable, str(TOP / "tools" / "controller_surface"), "--grid", "21", "--random", "500",
+                        "--out-dir", str(out), "--eval", str(EVAL)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    for name in ("surface.csv", "surface.png", "accuracy.json", "accuracy.md"):
+        assert (out / name).stat().st_size > 0
+    assert (out / "surface.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    rows = list(csv.DictReader(open(out / "surface.csv")))
+    assert len(rows) == 21 * 21
+    assert list(rows[0]) == ["e_m", "ec_mps", "c_semi_Nspm", "c_semi_ref_Nspm", "abs_err_Nspm"]
+    assert all(200 - 1e-9 <= float(r["c_semi_Nspm"]) <= 1400 + 1e-9 for r in rows)
+    acc = json.loads((out / "accuracy.json").read_text())
+    assert acc["grid"]["n"] == 441 and acc["grid"]["max_abs_Nspm"] <= 0.5
+    assert acc["random"]["n"] == 500 and acc["random"]["max_abs_Nspm"] <= 0.5
+    # Z, Z -> S fully on: 200 N*s/m exactly, both firmware and reference
+    centre = [r for r in rows if float(r["e_m"]) == 0.0 and float(r["ec_mps"]) == 0.0][0]
+    assert float(centre["c_semi_Nspm"]) == 200.0 and abs(float(centre["c_semi_ref_Nspm"]) - 200.0) < 1e-6
+
+
+def test_bad_arguments_exit_2(tmp_path: Path):
+    p = subprocess.run([sys.executable, str(TOP / "tools" / "controller_surface"), "--grid", "1",
+                        "--out-dir", str(tmp_path)], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and "--grid" in p.stderr
+    assert not any(tmp_path.iterdir())
