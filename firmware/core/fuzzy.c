@@ -17,6 +17,10 @@
 /// >> FUZZY_OUT_SHIFT (M24 >> S < 2^31), then divided ONCE (32/32 bit, rounded to nearest).
 /// Only terms with w_k > 0 and pairs with both w > 0 cost work (at most 4 terms and 3 pairs fire).
 ///
+/// Cost (measured with tools/bench target's method on qemu mps2-an386, arm-none-eabi-gcc 12 -O2):
+/// 139..279 Thumb-2 instructions per fuzzy_c_semi_q4 step, mean 197 over grid + random inputs; host
+/// x86-64: ~188 instructions (callgrind, tools/bench fuzzy).
+///
 /// Tables: fuzzy.c keeps static copies of the generated initialisers (fuzzy_tables.h) so the compiler
 /// folds them into immediates; fuzzy_tables.c holds the same data as linkable objects for tests/tools.
 #include "fuzzy.h"
