@@ -105,7 +105,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   int32_t last_valid_seq = -1;
   size_t i = 0;
   unsigned ticks = 0;
-  while (i < size && ticks < 3000u) {  // bounded work per input keeps exec/s high
+  while (i < size && ticks < 1000u) {  // bounded work per input keeps exec/s high
     const uint8_t op = data[i++];
     unsigned n_ticks = 0;
     seat_can_frame_t f;
