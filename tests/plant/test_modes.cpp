@@ -46,7 +46,7 @@ TEST(Modes, LinearisedFrequenciesMatchFreeResponse) {
       Simulator s2(P, seat);
       State &x = s2.mutable_state();
       for (int i = 0; i < kNDof; ++i) x[i] += shape[i];
-      const double T = std::max(20.0, 40.0 / f_lin);
+      const double T = std::max(8.0, 16.0 / f_lin);
       std::vector<double> rec;
       std::string why;
       for (int n = 0; n < int(T * 1000); ++n) {

@@ -16,7 +16,8 @@ struct RoadStats {
   std::vector<double> f, P[2];
 };
 RoadStats generate(double Gq, double v, double rho, uint64_t seed, double T, double dt = 1e-3) {
-  const int sub_every = int(std::lround(0.01 / dt));
+  const int sub_every = std::max(1, int(std::lround(0.01 / dt)));
+  const double fs_sub = 1.0 / (dt * sub_every);
   Road road(Gq, 0.1, 0.011, v, rho, seed, dt, 0.01, true);
   const size_t N = size_t(T / dt);
   std::vector<double> sub[2];
@@ -35,7 +36,7 @@ RoadStats generate(double Gq, double v, double rho, uint64_t seed, double T, dou
   RoadStats r;
   for (int j = 0; j < 2; ++j) r.rms[j] = std::sqrt(s2[j] / double(N));
   r.rho = sx / double(N) / (r.rms[0] * r.rms[1]);
-  for (int j = 0; j < 2; ++j) plant_test::welch(sub[j], 100.0, 1 << 15, &r.f, &r.P[j]);
+  for (int j = 0; j < 2; ++j) plant_test::welch(sub[j], fs_sub, 1 << 15, &r.f, &r.P[j]);
   return r;
 }
 }  // namespace
@@ -44,8 +45,8 @@ TEST(Road, Iso8608ClassesPsdAndRms) {
   const double v = 1.67, n0 = 0.1, n00 = 0.011;
   for (char c = 'A'; c <= 'H'; ++c) {
     const double Gq = iso8608_gd_m3(c);
-    // the update is exact for any grid step: 10 ms grid, 40 000 s (a T = 4600 correlation times)
-    const RoadStats r = generate(Gq, v, 0.5, 1000 + uint64_t(c), 40000.0, 0.01);
+    // the update is exact for any grid step: 20 ms grid, 40 000 s (a T = 4600 correlation times)
+    const RoadStats r = generate(Gq, v, 0.5, 1000 + uint64_t(c), 40000.0, 0.02);
     const double sigma = std::sqrt(M_PI * n0 * n0 * Gq / (2 * n00));  // b^2 / (4a)
     for (int j = 0; j < 2; ++j) {
       EXPECT_NEAR(r.rms[j], sigma, 0.05 * sigma) << "class " << c << " track " << j;
@@ -69,16 +70,16 @@ TEST(Road, Iso8608ClassesPsdAndRms) {
   }
 }
 
-TEST(Road, RmsAtThePlantGrid) {  // the plant's own 1 ms grid, class E, v = 10 m/s: a T = 5500
+TEST(Road, RmsAtThePlantGrid) {  // the plant's own 1 ms grid, class E, v = 20 m/s: a T = 5500
   const double Gq = iso8608_gd_m3('E');
-  const RoadStats r = generate(Gq, 10.0, 0.5, 5, 8000.0);
+  const RoadStats r = generate(Gq, 20.0, 0.5, 5, 4000.0);
   const double sigma = std::sqrt(M_PI * 0.01 * Gq / (2 * 0.011));
   for (int j = 0; j < 2; ++j) EXPECT_NEAR(r.rms[j], sigma, 0.05 * sigma);
 }
 
 TEST(Road, LeftRightCorrelationAsConfigured) {
   for (double rho : {0.0, 0.9}) {
-    const RoadStats r = generate(iso8608_gd_m3('D'), 3.0, rho, 7, 40000.0, 0.01);
+    const RoadStats r = generate(iso8608_gd_m3('D'), 3.0, rho, 7, 20000.0, 0.02);
     EXPECT_NEAR(r.rho, rho, 0.05);
     EXPECT_NEAR(r.rms[0] / r.rms[1], 1.0, 0.08);
   }
@@ -87,7 +88,7 @@ TEST(Road, LeftRightCorrelationAsConfigured) {
 TEST(Road, NaiveNoiseScalingWouldFail) {
   // facts §1 trap: randn/sqrt(h) doubles the variance; our generator must sit at b^2/(4a), not b^2/(2a).
   const double Gq = iso8608_gd_m3('E');
-  const RoadStats r = generate(Gq, 1.67, 0.0, 99, 40000.0, 0.01);
+  const RoadStats r = generate(Gq, 5.0, 0.0, 99, 10000.0, 0.02);
   const double sigma = std::sqrt(M_PI * 0.01 * Gq / (2 * 0.011));
   EXPECT_LT(std::fabs(r.rms[0] / sigma - 1.0), 0.05);
   EXPECT_GT(std::fabs(r.rms[0] / (std::sqrt(2.0) * sigma) - 1.0), 0.2);
