@@ -89,7 +89,9 @@ class BusController : public plant::Controller {
     m.road_right_m = o.road_right_m;
     unsigned char buf[256];
     const int n = seat_lcm_plant_state_encode(buf, 0, static_cast<int>(sizeof buf), &m);
-    if (n > 0) (void)sil_bus_publish_raw(sil_link_bus(link_), SEAT_LCM_CHANNEL_PLANT_STATE, buf, static_cast<unsigned>(n));
+    if (n <= 0 ||
+        sil_bus_publish_raw(sil_link_bus(link_), SEAT_LCM_CHANNEL_PLANT_STATE, buf, static_cast<unsigned>(n)) != 0)
+      ++publish_errors_;
   }
 
   void finish() override {
@@ -98,6 +100,9 @@ class BusController : public plant::Controller {
     if (js) {
       meta_ = js;
       std::free(js);
+      const auto close = meta_.rfind('}');
+      if (close != std::string::npos)
+        meta_ = meta_.substr(0, close) + ", \"state_publish_errors\": " + std::to_string(publish_errors_) + "}";
     }
     sil_link_close(link_, nullptr);
     link_ = nullptr;
@@ -109,6 +114,7 @@ class BusController : public plant::Controller {
   sil_link_t *link_ = nullptr;
   bool is_lcm_ = false, hello_ = false;
   int64_t k_ = 0;
+  uint64_t publish_errors_ = 0;
 };
 #endif
 
