@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 
 #include "conservative.h"
 #include "model.h"
@@ -54,6 +55,7 @@ TEST(Modes, LinearisedFrequenciesMatchFreeResponse) {
         rec.push_back(s2.state()[dom] - x0[dom]);
       }
       const double f_sim = plant_test::peak_frequency(rec, 1000.0, 0.2, 200.0);
+      std::printf("%s mode %d: linear %.3f Hz, simulated %.3f Hz, dominant dof %d\n", seat_name(seat), k, f_lin, f_sim, dom);
       EXPECT_NEAR(f_sim, f_lin, 0.02 * f_lin) << seat_name(seat) << " mode " << k << " dominant dof " << dom;
     }
   }
