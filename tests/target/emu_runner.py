@@ -375,6 +375,16 @@ def stm32_session(o: argparse.Namespace, image: Path, script_text: str, name: st
         q.wait()
 
 
+def failsafe_c_semi_q4(source_dir: Path) -> int:
+    """SEAT_ECU_DEFAULT_FAILSAFE_C_SEMI_Q4 from firmware/app/seat_ecu.h (integer expression)."""
+    text = (source_dir / "firmware/app/seat_ecu.h").read_text()
+    m = re.search(r"#define SEAT_ECU_DEFAULT_FAILSAFE_C_SEMI_Q4 (.+)", text)
+    expr = re.sub(r"(\d+)[uU]", r"\1", m.group(1).split("//")[0]).strip() if m else ""
+    if not re.fullmatch(r"[\d\s()*+-]+", expr):
+        raise TestFailure(f"cannot read SEAT_ECU_DEFAULT_FAILSAFE_C_SEMI_Q4 from seat_ecu.h: {expr!r}")
+    return int(eval(expr))  # digits and + - * ( ) only (checked above)
+
+
 def mode_stm32boot(o: argparse.Namespace) -> None:
     """The MCU image seat_ecu.elf on qemu's STM32F405 SoC model (-M netduinoplus2). That model has no
     clock tree (RCC reads 0), CAN, TIM6 or IWDG, so the image cannot run its loop there; what it proves
@@ -387,6 +397,8 @@ def mode_stm32boot(o: argparse.Namespace) -> None:
     check_image(image, o.source_dir)
     r = stm32_session(o, image, STM32_GDB, "boot")
     f = stm32_session(o, image, STM32_FAULT_GDB, "fault")
+    fs_q4 = failsafe_c_semi_q4(o.source_dir)
+    want = min(max(fs_q4 - 1600, 0) * 3 // 16, 4200)  # board.h scaling, written out independently
     checks = [
         (r["pc0"] == r["reset"], f"initial PC 0x{r['pc0']:08x} is Reset_Handler 0x{r['reset']:08x}"),
         (r["sp0"] == r["estack"], f"initial SP 0x{r['sp0']:08x} is _estack 0x{r['estack']:08x}"),
@@ -394,12 +406,12 @@ def mode_stm32boot(o: argparse.Namespace) -> None:
         (r["stop2"] == r["failsafe"], "main reached port_fault_failsafe (no clock tree in the model)"),
         (r["boot_clock"] == 2, f"g_port_boot.clock = {r['boot_clock']} (2 = BOARD_CLOCK_FAILED)"),
         (r["arr"] == 4199, f"TIM3 ARR = {r['arr']} (4200-count PWM period)"),
-        (r["ccr1"] == 2100, f"TIM3 CCR1 = {r['ccr1']} (failsafe 800 N*s/m -> (12800-1600)*3/16 = 2100)"),
+        (r["ccr1"] == want, f"TIM3 CCR1 = {r['ccr1']} (failsafe {fs_q4} q4 -> ({fs_q4}-1600)*3/16 = {want})"),
         (r["ccer"] & 1 == 1 and r["cr1"] & 1 == 1, "TIM3 channel 1 output and counter enabled"),
         (f["stop"] == f["failsafe"] and f["ipsr"] != 0 and 0 <= f["lr"] - f["fault_handler"] < 16,
          f"a forced fault (execute from 0x40000000) enters Fault_Handler -> port_fault_failsafe in handler "
          f"mode (IPSR {f['ipsr']})"),
-        (f["ccr1"] == 2100, f"the fault path restored TIM3 CCR1 to {f['ccr1']} (failsafe) after it was clobbered"),
+        (f["ccr1"] == want, f"the fault path restored TIM3 CCR1 to {f['ccr1']} (failsafe {want}) after it was clobbered"),
     ]
     bad = [m for ok, m in checks if not ok]
     if bad:
