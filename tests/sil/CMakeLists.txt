@@ -36,6 +36,9 @@ endfunction()
 sil_test(SIL.LcmProbeLockstep COMMAND ${_py} ${_sil} --bus lcm --seat sas --plant probe --duration 10 ${_b}
          --out ${_out}/lcm_probe)
 
+# Clean shutdown on SIGTERM/SIGINT, plant-gone timeout without busy wait, no orphans after Ctrl-C.
+sil_test(SIL.Lifecycle COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/check_lifecycle.py ${_b} --out ${_out}/lifecycle)
+
 # Realtime smoke: 2 s, clean exit, overruns below a generous 10 % of the ticks (a loaded CI machine).
 sil_test(SIL.LcmRealtimeSmoke COMMAND ${_py} ${_sil} --bus lcm --seat sas_qzss --plant ${_plant} --realtime
          --duration 2 --max-overrun-frac 0.10 ${_b} --out ${_out}/lcm_realtime)
