@@ -52,37 +52,40 @@ def assumptions(s: dict) -> dict:
     f_pk = sorted({round(g(k, "psd_peak_hz"), 2) for k in SEATS if g(k, "psd_peak_hz") is not None})
     sf = {k: g(k, "seat_factor") for k in SEATS}
     out = {
-        "c_s": (f"Passive damping c_s = {cs:g} N*s/m (facts Sec. 1: Tab. 3's '120 kN*s/m' read as 120 N*s/m, "
-                f"zeta ~ 0.09). The fuzzy SAS commands C_semi in 100-1500 N*s/m; its mean here is "
-                f"{_f(c_sas, 0)} N*s/m (SAS) and {_f(c_sq, 0)} N*s/m (SAS + QZSS), i.e. "
-                f"{_f(c_sas / cs if c_sas else None, 1)}x the passive seat's damping. Above sqrt(2) times the seat's "
-                f"natural frequency more damping transmits more base motion, so against this lightly damped passive "
-                f"seat the SAS can lose; the paper's baseline damping is uncertain (the misprint), which moves every SAS reduction. "
-                f"SEAT factors: " + ", ".join(f"{SEAT_NAME[k]} {_f(v, 3)}" for k, v in sf.items()) + "."),
-        "excitation": (f"Excitation level: the exciter's eccentric moment, the cab/frame inertias, the Bekker "
-                       f"exponent and wheel width are not in the paper (facts Sec. 1); the values chosen from data "
-                       f"sheets (plant_sim/config/paper_roller.toml, MODEL.md) give a cab-floor a_w of "
-                       f"{_f(min(floor) if floor else None, 2)}-{_f(max(floor) if floor else None, 2)} m/s^2 here. "
-                       f"Absolute seat levels scale with it: our PS PSD peak is "
+        "c_s": (f"Seat damping vs the seat input spectrum (MODEL.md Sec. 6, [S1] c_s = {cs:g} N*s/m read for Tab. 3's "
+                f"'120 kN*s/m', facts Sec. 1): our seat input is dominated by 2-9 Hz (cab on its mounts 7.5-9 Hz, "
+                f"frames 2.2-3.1 Hz), above the seat resonance (1.3 Hz PS, lower with QZSS), where damping raises "
+                f"transmissibility. Tab. 2's rules with the 100-1500 N*s/m output command a mean C_semi of "
+                f"{_f(c_sas, 0)} N*s/m (SAS) / {_f(c_sq, 0)} N*s/m (SAS + QZSS) = "
+                f"{_f(c_sas / cs if c_sas else None, 1)}x the passive c_s, so the SAS transmits more than the lightly "
+                f"damped passive seat. The paper's rules were tuned for its own (unknown) spectra. SEAT factors: "
+                + ", ".join(f"{SEAT_NAME[k]} {_f(v, 3)}" for k, v in sf.items()) + "."),
+        "excitation": (f"Excitation level (MODEL.md [R1] road Tab. 6 read as class E, sigma = 7.3 cm, waviness 2; "
+                       f"[R6] contact enveloping; [G] estimated inertias and layout; [X1] eccentric moment "
+                       f"m_e*e = 8.08 kg*m, not in the paper; [D4] soil renewal; [M1] cab-mount damping "
+                       f"c = 218 N*s/m as printed, cab bounce zeta ~ 0.01): the cab floor reaches a_w "
+                       f"{_f(min(floor) if floor else None, 2)}-{_f(max(floor) if floor else None, 2)} m/s^2 here, "
+                       f"and all seat levels scale with it: our PS PSD peak is "
                        f"{_f(pk_ps / PAPER['psd_peak_m2ps3']['ps'] if pk_ps else None, 1)}x the paper's 0.529."),
-        "qzss": ("QZSS: geometry from Tab. 3 (b = 0.2444 m, c = 0.1784 m, Z0 = 0.1735 m, facts Sec. 1) with the "
-                 "static equilibrium solved under the driver's weight; its residual stiffness at that point sets "
-                 "the QZSS seats' isolation frequency, which the paper does not state."),
-        "controller": ("Controller inputs: 'float' uses the true deflection and rate (the paper's idealised "
-                       "controller); the firmware gets 1 um-quantised deflection frames and derives ec with its "
-                       "filtered differentiator (firmware/app), so its damping lags: see the firmware-vs-float table."),
+        "qzss": ("QZSS (MODEL.md [S3], [S6]): the geometry of Tab. 3 (b = 0.2444 m, c = 0.1784 m, Z0 = 0.1735 m) "
+                 "with k_n = alpha*k_s/2 only about halves the stiffness at the design point - it is not "
+                 "quasi-zero - so the QZSS gain is smaller than the paper's."),
+        "controller": ("Controller inputs (MODEL.md [A], firmware/app): 'float' uses the true deflection and rate "
+                       "(the paper's idealised controller); the firmware gets 1 um-quantised deflection frames, "
+                       "derives ec with a 20 Hz first-order differentiator (~8 ms lag), outputs Q12.4 and starts "
+                       "with 50 ms of its 800 N*s/m failsafe: see the firmware-vs-float table."),
         "a_w": ("Weighting: our a_w applies ISO 2631-1 Wk (facts Sec. 3); the paper's Eq. 17 is the unweighted RMS. "
                 "Both are tabulated; the reductions differ between them."),
         "psd": (f"PSD estimate: Welch with 0.1 Hz resolution over the whole record (analysis.spectral). Our 0.5-4 Hz "
-                f"peaks sit at {', '.join(f'{v:g}' for v in f_pk)} Hz; the paper reports 3.698 Hz for all four seats, "
-                f"i.e. a common (vehicle/road) line rather than each seat's own resonance — its estimator and "
-                f"record length are not given."),
+                f"peaks sit at {', '.join(f'{v:g}' for v in f_pk)} Hz for the seats, i.e. a common vehicle mode "
+                f"(frames' pitch/bounce, MODEL.md Sec. 6) passed through, like the paper's single 3.698 Hz for all "
+                f"four seats; the mode frequency follows the estimated inertias [G]."),
         "travel": ("Seat travel: the plant has no end-stop (bump-stop) model; a run whose seat deflection leaves "
-                   "+-0.15 m (seat.defl_limit_m, the QZSS geometry ends at 0.178 m) stops as diverged and is "
-                   "reported as failed, not clipped. The paper's seat must have had travel in reserve at 5 m/s."),
-        "mass": ("Driver mass: the seat's weight adjustment (seat.weight_adjust = true, a k_s preload) puts every "
-                 "driver at the QZSS design point Z0, so the quasi-zero stiffness follows the driver and a_w(m_s) "
-                 "reflects the mass ratio only; without it, lighter/heavier drivers would sit off the design point."),
+                   "+-0.15 m (seat.defl_limit_m; the QZSS geometry ends at 0.178 m) stops as diverged (exit 3) and "
+                   "is reported as failed, not clipped. The paper's seat had travel in reserve up to 5 m/s."),
+        "mass": ("Driver mass (MODEL.md [S6]): the weight adjustment (seat.weight_adjust = true, a k_s preload) puts "
+                 "every driver at the QZSS design point Z0, so the quasi-zero region follows the driver and "
+                 "a_w(m_s) reflects the mass ratio; without it lighter/heavier drivers would sit off the design point."),
     }
     return out
 
