@@ -49,7 +49,8 @@ double fuzzy_ref_aggregate(const double out_centres_Nspm[5], const double w[5], 
 /// Exact centroid (N*s/m) of the aggregated output; NaN if all w are 0.
 double fuzzy_ref_centroid(const double out_centres_Nspm[5], const double w[5]);
 
-/// C_semi in N*s/m for (e, ec) with a given spec; inputs clamped to the spec's universe.
+/// C_semi in N*s/m for (e, ec) with a given spec; inputs clamped to the spec's universe (+-inf too);
+/// NaN if an input is NaN.
 double fuzzy_ref_eval(const fuzzy_ref_spec_t *spec, double e_m, double ec_mps);
 
 /// = fuzzy_ref_eval(fuzzy_ref_default_spec(), e_m, ec_mps).

@@ -142,5 +142,7 @@ TEST(FuzzyReference, RuntimeSpec) {
   EXPECT_EQ(fuzzy_ref_spec_check(nullptr), -4);
   // Inputs clamped: beyond the universe equals the bound.
   EXPECT_EQ(fuzzy_ref_c_semi_Nspm(0.5, -3.0), fuzzy_ref_c_semi_Nspm(0.02, -0.3));
+  EXPECT_EQ(fuzzy_ref_c_semi_Nspm(INFINITY, -INFINITY), fuzzy_ref_c_semi_Nspm(0.02, -0.3));
+  EXPECT_TRUE(std::isnan(fuzzy_ref_c_semi_Nspm(NAN, 0.0)));
   EXPECT_TRUE(std::isnan(fuzzy_ref_centroid(paper::kOutCentresNspm, std::array<double, 5>{}.data())));
 }
