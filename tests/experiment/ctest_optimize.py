@@ -87,3 +87,20 @@ def test_bad_spec(tmp_path):
     (tmp_path / "s.toml").write_text("[optimize]\nseat = \"ps\"\n[[scenario]]\nspeed = 2\n")
     p = tool("optimize", tmp_path / "s.toml", "-o", tmp_path / "o")
     assert p.returncode == 2 and "s.toml:2: [optimize] seat" in p.stderr, p.stderr
+
+
+def test_output_centres_tuned(tmp_path):
+    (tmp_path / "s.toml").write_text(SPEC.replace("generations = 2", "generations = 1")
+                                     .replace("seat = \"sas_qzss\"", "seat = \"sas\"\ntune_out_centres = true"))
+    p = tool("optimize", tmp_path / "s.toml", "--workers", 2, "-o", tmp_path / "out", "--no-progress")
+    assert p.returncode == 0, p.stdout + p.stderr
+    r = json.loads((tmp_path / "out" / "result.json").read_text())
+    c = r["best_out_centres_Nspm"]
+    assert c[0] == 100 and c[4] == 1500 and all(a < b for a, b in zip(c, c[1:]))
+    after = single_run(tmp_path, "--seat", "sas", "--controller", "float", "--duration", 2, "--driver-mass", 70,
+                       "--set", "fuzzy.rules=" + ",".join(map(str, r["best_rules"])),
+                       "--set", "fuzzy.out_centres=" + ",".join(f"{v:g}" for v in c))
+    assert r["after_mean_a_w_mps2"] == pytest.approx(after["a_w"], rel=1e-12)
+    fcl = (tmp_path / "out" / "best.fcl").read_text()
+    assert f"TERM MS := (100, 0) ({c[1]:g}, 1) ({c[2]:g}, 0);" in fcl
+    assert generated_rules(tmp_path / "out" / "tables") == r["best_rules"]

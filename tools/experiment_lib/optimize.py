@@ -5,6 +5,8 @@ Objective: the mean ISO 2631-1 seat a_w over the spec's scenarios, with the plan
 contract). Constraint: the seat's suspension travel, max |seat deflection| over every scenario, must stay
 within ``travel_limit_m``. Optimiser: pymoo's GA (integer-coded rules, SBX crossover + polynomial mutation
 with rounding, feasibility-first constraint handling); every (candidate, scenario) is one Dask task.
+With ``tune_out_centres`` a candidate partition that ``tools/fuzzygen`` rejects (the firmware's fixed-point
+centroid cannot compute it exactly) is infeasible and not simulated.
 
 Seeded: the GA's random state comes from ``seed`` and the plant is deterministic, so a rerun proposes the
 same candidates. Resumable: every evaluation is journalled in ``DIR/evals.jsonl`` keyed by the run id, so a
@@ -40,6 +42,7 @@ import contextlib
 import csv
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tomllib
@@ -166,6 +169,19 @@ def fuzzygen(fcl_path: Path, out_dir: Path) -> subprocess.CompletedProcess:
     return subprocess.run(cmd, capture_output=True, text=True)
 
 
+def firmware_check(template: str, centres, work_dir: Path) -> tuple:
+    """(ok, message): does ``tools/fuzzygen`` accept the output partition ``centres`` (its Q-format checks)?
+
+    The firmware computes the centroid in fixed point; uneven neighbouring widths can overflow its formats,
+    so a candidate partition is feasible only if the generator accepts it (rules do not affect this check).
+    """
+    work_dir.mkdir(parents=True, exist_ok=True)
+    f = work_dir / "candidate.fcl"
+    f.write_text(fcl.write_variant(template, [0] * 25, centres))
+    p = fuzzygen(f, work_dir / "candidate_tables")
+    return p.returncode == 0, p.stderr.strip()
+
+
 def _rule_table_md(table) -> str:
     lines = ["| ec \\ e | " + " | ".join(fcl.IN_TERMS) + " |", "|---" * 6 + "|"]
     for iec, row in enumerate(table):
@@ -204,7 +220,7 @@ def optimize(cfg: dict, out_dir, client=None, workers: int | None = None, schedu
     n_var = 25 + (3 if tune else 0)
     xl = np.array([0.0] * 25 + [base_centres[0]] * (3 if tune else 0))
     xu = np.array([4.0] * 25 + [base_centres[4]] * (3 if tune else 0))
-    history, cache = [], {}
+    history = []
 
     bar = tqdm(total=cfg["generations"], desc="optimize", unit="gen", disable=not progress, file=sys.stderr,
                dynamic_ncols=True)
@@ -238,15 +254,23 @@ def optimize(cfg: dict, out_dir, client=None, workers: int | None = None, schedu
 
             def _evaluate(self, X, out, *args, **kwargs):
                 ctrls = [decode(x, tune, base_centres) for x in X]
-                rows = evaluate_many(ctrls)
+                ok = [centres is None or centres_ok(centres) for _, centres in ctrls]
+                rows = evaluate_many([c for c, k in zip(ctrls, ok) if k])
                 F, G = [], []
-                for c, rr in zip(ctrls, rows):
-                    f, g = score(rr, limit)
-                    cache[json.dumps(c)] = (f, g, rr)
+                for c, k in zip(ctrls, ok):
+                    f, g = score(rows.pop(0), limit) if k else (PENALTY, PENALTY)  # not computable by the firmware
                     F.append(f)
                     G.append(g)
                 out["F"] = np.array(F)[:, None]
                 out["G"] = np.array(G)[:, None]
+
+        checked = {}
+
+        def centres_ok(centres):
+            key = tuple(centres)
+            if key not in checked:
+                checked[key] = firmware_check(template, centres, out_dir / "partition_check")[0]
+            return checked[key]
 
         rng = np.random.default_rng(cfg["seed"])
         X0 = rng.uniform(xl, xu, size=(cfg["population"], n_var))
@@ -274,6 +298,7 @@ def optimize(cfg: dict, out_dir, client=None, workers: int | None = None, schedu
         best_rules, best_centres = decode(pop_best, tune, base_centres)
         before, after = evaluate_many([(base_rules, base_centres if tune else None), (best_rules, best_centres)])
 
+    shutil.rmtree(out_dir / "partition_check", ignore_errors=True)
     f0, g0 = score(before, limit)
     f1, g1 = score(after, limit)
     # the result is never worse than the baseline when the baseline is feasible (it is in the population)
