@@ -18,7 +18,7 @@ Format (all tables optional except that something must be given)::
 
     [options]
     mode = "grid"              # grid (cartesian product, default) | zip (lists of equal length, paired)
-    keep_csv = false           # keep every run's plant CSV under DIR/runs/<id>/
+    keep_csv = false           # keep every run's plant CSV under DIR/runs/<id>/  (remote workers: DIR on a shared disk)
     skip_s = 0.0               # transient discarded before the metrics, s
 
 Parameters (TOML key -> plant CLI): seat -> --seat, controller -> --controller, duration -> --duration,
