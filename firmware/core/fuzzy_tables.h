@@ -47,11 +47,11 @@ typedef struct {
 /// (right-angled end sets), U_k = c_k - c_0, pair width D_k = c_(k+1) - c_k.
 typedef struct {
   uint16_t centre_q4[5];   ///< term centres S..B, Q12.4
-  uint32_t a_g_q4[5];      ///< 4 (L_k + R_k): coefficient of 3 G_k in the area
-  uint32_t m_g_q8[5];      ///< 4 U_k (L_k + R_k): coefficient of 3 G_k in the moment
-  int32_t m_p_q8[5];       ///< 4 (R_k^2 - L_k^2): coefficient of P_k in the moment
-  uint32_t a_h_q4[4];      ///< 2 D_k: coefficient of 3 H_k (overlap of k, k+1) in the area
-  uint32_t m_h_q8[4];      ///< D_k (2 U_k + D_k): coefficient of 3 H_k in the moment
+  uint32_t a_g_q4[5];      ///< 12 (L_k + R_k): coefficient of G_k in the area (x24)
+  uint32_t m_g_q8[5];      ///< 12 U_k (L_k + R_k): coefficient of G_k in the moment (x24)
+  int32_t m_p_q8[5];       ///< 4 (R_k^2 - L_k^2): coefficient of P_k in the moment (x24)
+  uint32_t a_h_q4[4];      ///< 6 D_k: coefficient of H_k (overlap of k, k+1) in the area (x24)
+  uint32_t m_h_q8[4];      ///< 3 D_k (2 U_k + D_k): coefficient of H_k in the moment (x24)
 } fuzzy_output_table_t;
 
 /// Area and moment (64-bit) are rounded to 32 bits by >> FUZZY_OUT_SHIFT before the one division.
@@ -60,7 +60,7 @@ typedef struct {
 /// Table initialisers (fuzzy.c keeps its own static copies so the compiler can fold them).
 #define FUZZY_TABLE_E_INIT {{-20000, -10000, 0, 10000, 20000}, {214748u, 214748u, 214748u, 214748u}}
 #define FUZZY_TABLE_EC_INIT {{-30000, -15000, 0, 15000, 30000}, {143166u, 143166u, 143166u, 143166u}}
-#define FUZZY_TABLE_OUT_INIT {{1600u, 6400u, 12800u, 19200u, 24000u}, {19200u, 44800u, 51200u, 44800u, 19200u}, {0u, 215040000u, 573440000u, 788480000u, 430080000u}, {92160000, 71680000, 0, -71680000, -92160000}, {9600u, 12800u, 12800u, 9600u}, {23040000u, 102400000u, 184320000u, 192000000u}}
+#define FUZZY_TABLE_OUT_INIT {{1600u, 6400u, 12800u, 19200u, 24000u}, {57600u, 134400u, 153600u, 134400u, 57600u}, {0u, 645120000u, 1720320000u, 2365440000u, 1290240000u}, {92160000, 71680000, 0, -71680000, -92160000}, {28800u, 38400u, 38400u, 28800u}, {69120000u, 307200000u, 552960000u, 576000000u}}
 #define FUZZY_RULE_INIT {{4u, 4u, 3u, 0u, 0u}, {3u, 2u, 1u, 0u, 1u}, {3u, 1u, 0u, 1u, 2u}, {1u, 0u, 1u, 2u, 4u}, {0u, 1u, 1u, 2u, 4u}}
 
 /// Partition of e (LSB 1 um).

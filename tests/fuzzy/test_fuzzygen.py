@@ -162,8 +162,8 @@ def test_other_rules_and_output_centres(tmp_path: Path):
     assert spec.rule[2][2] == 2 and spec.codes["c_semi"][1] == 7000
     t = fg.output_tables(spec.codes["c_semi"])
     assert t["d"] == [5400, 5800, 6400, 4800] and t["lr"] == [5400, 11200, 12200, 11200, 4800]
-    assert t["m_g"][1] == 4 * 5400 * 11200 and t["m_p"][1] == 4 * (5800**2 - 5400**2)
-    assert t["m_h"][1] == 5800 * (2 * 5400 + 5800) and t["a_h"][1] == 2 * 5800 and t["shift"] >= 32
+    assert t["m_g"][1] == 12 * 5400 * 11200 and t["m_p"][1] == 4 * (5800**2 - 5400**2)
+    assert t["m_h"][1] == 3 * 5800 * (2 * 5400 + 5800) and t["a_h"][1] == 6 * 5800 and t["shift"] >= 32
     assert (tmp_path / "opt.fll").exists() and (tmp_path / "opt.fis").exists()
 
 
