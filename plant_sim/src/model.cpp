@@ -571,6 +571,14 @@ bool Simulator::check_bounds(std::string *why) const {
       "dz_s", "dz_c", "dphi_c", "dtheta_c", "dz_f", "dphi_f", "dtheta_ff", "dtheta_rf", "dz_d", "dtheta_d",
       "soil_u_left", "soil_u_right", "soil_p_left", "soil_p_right", "wheel_node_left", "wheel_node_right",
       "c_semi"};
+  // cheap checks first; the message stream is only built on a failure
+  const Params &p = model_.params();
+  bool bad = false;
+  for (int i = 0; i < kNState; ++i) bad |= !std::isfinite(x_[i]);
+  for (int i : {kZs, kZc, kZf, kZd}) bad |= std::fabs(x_[i] - eq_.x[i]) > p.limits.body_disp_m;
+  for (int i : {kPhiC, kThC, kPhiF, kThFf, kThRf, kThD}) bad |= std::fabs(x_[i]) > p.limits.angle_rad;
+  bad |= std::fabs(model_.seat_rel(x_) - model_.seat_rel(eq_.x)) > p.seat.defl_limit_m;
+  if (!bad) return true;
   std::ostringstream o;
   o.precision(6);
   const double t = time();
@@ -580,7 +588,6 @@ bool Simulator::check_bounds(std::string *why) const {
       *why = o.str();
       return false;
     }
-  const Params &p = model_.params();
   const int disp[] = {kZs, kZc, kZf, kZd};
   for (int i : disp)
     if (std::fabs(x_[i] - eq_.x[i]) > p.limits.body_disp_m) {
