@@ -349,10 +349,13 @@ def optimize(cfg: dict, out_dir, client=None, workers: int | None = None, schedu
               if p["before_a_w_mps2"] and p["after_a_w_mps2"] is not None else "-")
         lines.append(f"| {p['scenario']} | {fmt(p['before_a_w_mps2'])} | {fmt(p['after_a_w_mps2'])} | {ch} | "
                      f"{fmt(p['before_travel_m'], 1e3, 1)} | {fmt(p['after_travel_m'], 1e3, 1)} |")
-    imp = "n/a" if result["improvement_pct"] is None else f"{result['improvement_pct']:.1f} % lower"
+    imp = ("n/a" if result["improvement_pct"] is None else
+           f"{abs(result['improvement_pct']):.1f} % {'lower' if result['improvement_pct'] >= 0 else 'higher'}")
     lines += ["", f"Mean a_w: {f0:.4f} -> {f1:.4f} m/s² "
               f"({imp}); "
-              f"feasible before/after: {g0 <= 0}/{g1 <= 0}.", "",
+              f"feasible (travel within the limit in every scenario) before/after: {g0 <= 0}/{g1 <= 0}"
+              + ("" if g0 <= 0 or g1 > g0 else " — the baseline violates the limit; the GA ranks constraint "
+                 "violation first, so a less-violating controller wins even at a higher a_w") + ".", "",
               "## Baseline rules (" + Path(cfg["fcl"]).name + ")", "", _rule_table_md(fcl.unflat(base_rules)), "",
               "## Best rules", "", _rule_table_md(best_table), ""]
     if tune:
