@@ -8,6 +8,10 @@ target_link_libraries(fuzzy_core PRIVATE seat_fw_flags)
 set_target_properties(fuzzy_core PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 # The 1 kHz control path is optimised for speed even in the size-optimised firmware image (it is small).
 target_compile_options(fuzzy_core PRIVATE $<$<CONFIG:MinSizeRel>:-O2>)
+# "No floating point" enforced at build time on x86-64 hosts: any float/double use is a compile error.
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU" AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$")
+  target_compile_options(fuzzy_core PRIVATE -mgeneral-regs-only)
+endif()
 
 if(NOT CMAKE_CROSSCOMPILING)
   # fuzzy_ref: double-precision exact reference with a runtime spec (host only).
