@@ -150,6 +150,17 @@ Model::Model(const Params &p, Seat seat) : p_(p), seat_(seat) {
   // force), so k_s (Z0 - Z_adj) = m_s g puts the static position exactly there.
   spring_.Z_adj = p.seat.weight_adjust ? spring_.Z0 - p.seat.mass_kg * g_ / p.seat.k_s_Npm : 0.0;
   c_seat_ = p.seat.c_s_Nspm;
+  {  // static compression: F_spring(Z) = m_s g (monotone; bisection) -> reference of the end stops
+    double lo = -1.0, hi = spring_.qzss ? spring_.Z0 + 0.999 * spring_.c : 10.0;
+    if (spring_.qzss) lo = spring_.Z0 - 0.999 * spring_.c;
+    for (int i = 0; i < 200; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (spring_.force(mid) < p.seat.mass_kg * g_ ? lo : hi) = mid;
+    }
+    Y_static_ = -0.5 * (lo + hi);
+  }
+  stop_clear_ = p.seat.end_stop_m;
+  stop_k_ = p.seat.end_stop_k_Npm;
   semi_active_ = seat_is_semi_active(seat);
 
   // drum soil per half [D2]
@@ -188,7 +199,12 @@ void Model::deriv(const State &x, const Inputs &in, const SoilPhase ph[2], State
     const double Y = q[kZs] - (q[kZc] + L_.x_seat * q[kPhiC] + L_.y_seat * q[kThC]);
     const double Yd = v[kZs] - (v[kZc] + L_.x_seat * v[kPhiC] + L_.y_seat * v[kThC]);
     const double c_tot = c_seat_ + (semi_active_ ? x[kCact] : 0.0);
-    const double F = spring_.force(-Y) - c_tot * Yd;  // up on the seat
+    double F = spring_.force(-Y) - c_tot * Yd;  // up on the seat
+    if (stop_clear_ > 0.0) {  // [S7] optional elastomer end stops about the static position
+      const double e = Y - Y_static_;
+      if (e > stop_clear_) F -= stop_k_ * (e - stop_clear_);
+      else if (e < -stop_clear_) F -= stop_k_ * (e + stop_clear_);
+    }
     Q[kZs] += F;
     Q[kZc] -= F;
     Q[kPhiC] -= F * L_.x_seat;

@@ -174,6 +174,7 @@ class Model {
   WheelSoilTable wheel_table_;
   double g_;
   double c_seat_;                              ///< passive seat damping c_s
+  double Y_static_ = 0, stop_clear_ = 0, stop_k_ = 0;  ///< end stops [S7]
   double kps_h_, kes_h_, ces_h_, renew_rate_;  ///< drum soil per half
   double inv_ces_h_, kes_over_ces_, inv_cw_;
   double exc_amp_, exc_omega_;

@@ -38,6 +38,8 @@ const std::vector<KeyDef> &schema() {
       {"seat.c_s_Nspm", Type::Num, 0.0, 1e5, "N s/m", false},
       {"seat.weight_adjust", Type::Bool, 0, 0, "", false},
       {"seat.defl_limit_m", Type::Num, 0.001, 1.0, "m", false},
+      {"seat.end_stop_m", Type::Num, 0.0, 0.5, "m (0 = no end stops)", false},
+      {"seat.end_stop_k_Npm", Type::Num, 0.0, 1e8, "N/m", false},
       {"qzss.a_m", Type::Num, 0.01, 2.0, "m", false},
       {"qzss.alpha", Type::Num, 0.0, 10.0, "", false},
       {"qzss.beta1", Type::Num, 0.01, 10.0, "", false},
@@ -384,7 +386,7 @@ Params ParamLoader::build() const {
   p.sim.seed = integer("sim.seed");
   p.sim.gravity_mps2 = num("sim.gravity_mps2");
   p.seat = {num("seat.mass_kg"), num("seat.k_s_Npm"), num("seat.c_s_Nspm"), num("seat.defl_limit_m"),
-            boolean("seat.weight_adjust")};
+            boolean("seat.weight_adjust"), num("seat.end_stop_m"), num("seat.end_stop_k_Npm")};
   p.qzss = {num("qzss.a_m"), num("qzss.alpha"), num("qzss.beta1"), num("qzss.beta2")};
   {
     // Geometry of Eq. 14: b = a/beta2, c = beta1*b, Z0 = sqrt(c^2 - (a-b)^2) must exist.

@@ -23,6 +23,7 @@ struct SimParams {
 struct SeatParams {
   double mass_kg, k_s_Npm, c_s_Nspm, defl_limit_m;
   bool weight_adjust;
+  double end_stop_m, end_stop_k_Npm;
 };
 struct QzssParams {
   double a_m, alpha, beta1, beta2;

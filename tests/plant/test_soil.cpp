@@ -72,3 +72,19 @@ TEST(DrumSoil, HopIsIndependentOfStepPhase) {
   SoilRun b = run_soil({{"road.enabled", "false"}, {"sim.step_s", "1e-4"}});
   EXPECT_NEAR(a.hop_fraction, b.hop_fraction, 0.01);
 }
+
+TEST(SeatEndStops, LimitTheStrokeAndAreOffByDefault) {
+  auto max_defl = [](std::vector<std::pair<std::string, std::string>> ov) {
+    Params P = make_params(ov);
+    Simulator sim(P, Seat::PS);
+    double m = 0;
+    RunResult r = run(sim, nullptr, 6.0, [&](double, const Outputs &o) { m = std::max(m, std::fabs(o.seat_defl_m)); });
+    EXPECT_TRUE(r.ok) << r.why;
+    return m;
+  };
+  const double free_m = max_defl({});
+  const double stopped = max_defl({{"seat.end_stop_m", "0.03"}});
+  EXPECT_GT(free_m, 0.05);           // the paper's seat has no stops and travels far on this road
+  EXPECT_LT(stopped, 0.03 + 0.02);   // 200 kN/m stops at 30 mm hold it within a few cm
+  EXPECT_GT(stopped, 0.03);
+}
