@@ -81,21 +81,6 @@ void Road::advance_to(double t_s) {
   while (next_index_ <= need) push();
 }
 
-void Road::locate(double t_s, int64_t *ip, double *frac, size_t *s0, size_t *s1) const {
-  const double x = t_s * inv_dt_;
-  int64_t i = static_cast<int64_t>(x);
-  if (static_cast<double>(i) > x) --i;  // floor for negative times
-  // guard the ends of the window (callers stay inside; clamping keeps a bad call from reading garbage)
-  const int64_t lo = next_index_ - static_cast<int64_t>(cap_) + 1;
-  if (i < lo) i = lo;
-  if (i < first_index_) i = first_index_;
-  if (i + 1 >= next_index_) i = next_index_ - 2;
-  *ip = i;
-  *frac = x - static_cast<double>(i);
-  *s0 = static_cast<size_t>((i - first_index_) & mask_);
-  *s1 = static_cast<size_t>((i + 1 - first_index_) & mask_);
-}
-
 void Road::at(int track, double t_s, double *q_m, double *qdot_mps) const {
   int64_t i;
   double fr;
@@ -113,35 +98,6 @@ double Road::integral(int track, double t_s) const {
   locate(t_s, &i, &fr, &s0, &s1);
   const double q0 = buf_[track][s0], q1 = buf_[track][s1], tau = fr * dt_;
   return sum_[track][s0] + q0 * tau + 0.5 * (q1 - q0) * fr * tau;
-}
-
-void Road::sample2(double t_s, double q[2], double S[2]) const {
-  int64_t i;
-  double fr;
-  size_t s0, s1;
-  locate(t_s, &i, &fr, &s0, &s1);
-  const double tau = fr * dt_;
-  for (int j = 0; j < 2; ++j) {
-    const double q0 = buf_[j][s0], q1 = buf_[j][s1];
-    q[j] = q0 + fr * (q1 - q0);                              // R4
-    S[j] = sum_[j][s0] + q0 * tau + 0.5 * (q1 - q0) * fr * tau;  // running integral
-  }
-}
-
-void Road::enveloped2(double t_s, double w, double q_m[2], double qdot_mps[2]) const {
-  if (w <= 0.0) {
-    at(0, t_s, &q_m[0], &qdot_mps[0]);
-    at(1, t_s, &q_m[1], &qdot_mps[1]);
-    return;
-  }
-  double qa[2], Sa[2], qb[2], Sb[2];
-  sample2(t_s, qa, Sa);
-  sample2(t_s - w, qb, Sb);
-  const double iw = 1.0 / w;
-  for (int j = 0; j < 2; ++j) {
-    q_m[j] = (Sa[j] - Sb[j]) * iw;       // [R6]
-    qdot_mps[j] = (qa[j] - qb[j]) * iw;
-  }
 }
 
 void Road::enveloped(int track, double t_s, double w, double *q_m, double *qdot_mps) const {
