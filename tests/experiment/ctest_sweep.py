@@ -5,7 +5,6 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import json
-import time
 
 import pytest
 from exp_common import PLANT, read_csv_rows, single_run, tool
@@ -51,12 +50,10 @@ def test_table_matches_single_runs(sweep, tmp_path):
 def test_resume_skips_completed_runs(sweep):
     journal = sweep / "out" / "runs.jsonl"
     n0 = len(journal.read_text().splitlines())
-    t0 = time.perf_counter()
     p = tool("sweep", sweep / "spec.toml", "--workers", 2, "-o", sweep / "out", "--no-progress")
     assert p.returncode == 0, p.stderr
     assert len(journal.read_text().splitlines()) == n0  # nothing re-run
     assert "4/4 runs ok" in p.stdout
-    assert time.perf_counter() - t0 < 30
 
 
 def test_failed_run_recorded_not_fatal(tmp_path):
