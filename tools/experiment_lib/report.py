@@ -51,6 +51,8 @@ def assumptions(s: dict) -> dict:
     pk_ps = g("ps", "psd_peak_m2ps3")
     f_pk = sorted({round(g(k, "psd_peak_hz"), 2) for k in SEATS if g(k, "psd_peak_hz") is not None})
     sf = {k: g(k, "seat_factor") for k in SEATS}
+    stop = g("ps", "end_stop_m") or 0.0
+    lim = g("ps", "defl_limit_m") or 0.15
     out = {
         "c_s": (f"Seat damping vs the seat input spectrum (MODEL.md Sec. 6, [S1] c_s = {cs:g} N*s/m read for Tab. 3's "
                 f"'120 kN*s/m', facts Sec. 1): our seat input is dominated by 2-9 Hz (cab on its mounts 7.5-9 Hz, "
@@ -80,9 +82,12 @@ def assumptions(s: dict) -> dict:
                 f"peaks sit at {', '.join(f'{v:g}' for v in f_pk)} Hz for the seats, i.e. a common vehicle mode "
                 f"(frames' pitch/bounce, MODEL.md Sec. 6) passed through, like the paper's single 3.698 Hz for all "
                 f"four seats; the mode frequency follows the estimated inertias [G]."),
-        "travel": ("Seat travel: the plant has no end-stop (bump-stop) model; a run whose seat deflection leaves "
-                   "+-0.15 m (seat.defl_limit_m; the QZSS geometry ends at 0.178 m) stops as diverged (exit 3) and "
-                   "is reported as failed, not clipped. The paper's seat had travel in reserve up to 5 m/s."),
+        "travel": (("Seat travel: " + (f"end stops at +-{stop:g} m (seat.end_stop_m)" if stop else
+                    "no end stops (seat.end_stop_m = 0, as in the paper's model)") +
+                    f"; a run whose seat deflection leaves +-{lim:g} m (seat.defl_limit_m; the QZSS geometry ends at "
+                    f"0.178 m) stops as diverged (exit 3) and is reported as failed, not clipped. The paper's seat "
+                    f"had travel in reserve up to 5 m/s; max |deflection| at the paper point here: "
+                    + ", ".join(f"{SEAT_NAME[k]} {_f(g(k, 'defl_max_abs_m'), 3)} m" for k in SEATS) + ".")),
         "mass": ("Driver mass (MODEL.md [S6]): the weight adjustment (seat.weight_adjust = true, a k_s preload) puts "
                  "every driver at the QZSS design point Z0, so the quasi-zero region follows the driver and "
                  "a_w(m_s) reflects the mass ratio; without it lighter/heavier drivers would sit off the design point."),

@@ -138,8 +138,9 @@ def execute(run: Run, run_id: str, plant: str | None = None, sil: str | None = N
                 m = json.loads(meta.read_text())
                 row["plant_version"] = str(m.get("version", ""))
                 seat_cfg = (m.get("config") or {}).get("seat") or {}
-                if "c_s_Nspm" in seat_cfg:
-                    row["c_s_Nspm"] = float(seat_cfg["c_s_Nspm"])
+                for k in ("c_s_Nspm", "end_stop_m", "defl_limit_m"):
+                    if isinstance(seat_cfg.get(k), (int, float)):
+                        row[k] = float(seat_cfg[k])
             except (OSError, ValueError):
                 pass
         if transport != "plant":
