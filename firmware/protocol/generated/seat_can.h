@@ -137,7 +137,7 @@ struct seat_can_seat_sensor_t {
     uint8_t alive_counter;
 
     /**
-     * Seat suspension deflection relative to the static design position, positive = compression (same sign as the plant's seat_defl_m). LSB 1 um. Senders saturate to the declared range.
+     * Seat suspension deflection relative to the static design position, positive = extension, e = z_s - z_cs as in the paper (same sign as the plant's seat_defl_m). LSB 1 um. Senders saturate to the declared range.
      *
      * Range: -200000..200000 (-0.2..0.2 m)
      * Scale: 1e-06

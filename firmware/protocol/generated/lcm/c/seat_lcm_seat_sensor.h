@@ -47,7 +47,7 @@ struct _seat_lcm_seat_sensor
 
     /**
      * Deflection: bits 16|24s, scale 1e-06, offset 0, unit m, physical range [-0.2, 0.2].
-     * Seat suspension deflection relative to the static design position, positive = compression (same sign as the plant's seat_defl_m). LSB 1 um. Senders saturate to the declared range.
+     * Seat suspension deflection relative to the static design position, positive = extension, e = z_s - z_cs as in the paper (same sign as the plant's seat_defl_m). LSB 1 um. Senders saturate to the declared range.
      */
     int32_t    deflection_raw;
 

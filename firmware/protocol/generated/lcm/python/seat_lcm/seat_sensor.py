@@ -45,7 +45,7 @@ class seat_sensor(object):
         self.deflection_raw = 0
         """
         Deflection: bits 16|24s, scale 1e-06, offset 0, unit m, physical range [-0.2, 0.2].
-        Seat suspension deflection relative to the static design position, positive = compression (same sign as the plant's seat_defl_m). LSB 1 um. Senders saturate to the declared range.
+        Seat suspension deflection relative to the static design position, positive = extension, e = z_s - z_cs as in the paper (same sign as the plant's seat_defl_m). LSB 1 um. Senders saturate to the declared range.
         LCM Type: int32_t
         """
 
