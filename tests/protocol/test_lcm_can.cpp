@@ -27,7 +27,7 @@ template <typename T>
 T lcm_roundtrip(const T &in) {
   std::vector<uint8_t> buf(static_cast<size_t>(in.getEncodedSize()));
   EXPECT_EQ(in.encode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
-  T out;
+  T out{};  // value-initialised: a short decode must not read indeterminate fields
   EXPECT_EQ(out.decode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
   return out;
 }

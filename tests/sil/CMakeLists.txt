@@ -74,3 +74,6 @@ else()
   sil_test(SIL.VcanProbeLockstep COMMAND ${_py} ${_sil} --bus vcan --seat sas --plant probe --duration 10 ${_b}
            --out ${_out}/vcan_probe TIMEOUT 300 LABELS vm)
 endif()
+
+# Realtime jitter is measured against the wall clock: run it alone, not beside other ctest jobs.
+set_tests_properties(SIL.LcmRealtimeSmoke PROPERTIES RUN_SERIAL TRUE)
