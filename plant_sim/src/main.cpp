@@ -90,7 +90,7 @@ int main(int argc, char **argv) {
   std::vector<std::string> sets;
   bool progress_flag = false;
   app.add_option("--seat", seat_s, "seat configuration: ps, sas, ps_qzss, sas_qzss")->required();
-  app.add_option("--controller", controller_s, "damping command source for sas*: float (default), firmware");
+  app.add_option("--controller", controller_s, "damping command source for sas*: float (default), firmware, lcm[:URL], socketcan:IFACE");
   auto *o_config = app.add_option("--config", config_path, "TOML file overlaid on the built-in paper_roller.toml");
   auto *o_dur = app.add_option("--duration", duration, "simulated time, s (sim.duration_s)");
   auto *o_seed = app.add_option("--seed", seed, "road seed (sim.seed)");
