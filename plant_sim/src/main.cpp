@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -37,27 +38,44 @@ void on_signal(int) { g_stop = true; }
 /// Buffered CSV writer with shortest round-trip formatting (std::to_chars): deterministic and fast.
 class CsvWriter {
  public:
-  explicit CsvWriter(std::FILE *f) : f_(f) { buf_.reserve(1 << 20); }
+  explicit CsvWriter(std::FILE *f) : f_(f), buf_(new char[kCap]) {}
   void num(double v) {
-    char tmp[32];
-    auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
-    buf_.append(tmp, r.ptr);
+    if (n_ + 64 > kCap) flush();  // shortest round-trip double: at most 24 chars
+    auto r = std::to_chars(buf_.get() + n_, buf_.get() + kCap, v);
+    n_ = static_cast<size_t>(r.ptr - buf_.get());
   }
-  void sep() { buf_.push_back(','); }
-  void str(const char *s) { buf_.append(s); }
+  void sep() {
+    if (n_ + 1 > kCap) flush();
+    buf_[n_++] = ',';
+  }
+  void str(const char *s) {
+    const size_t len = std::strlen(s);
+    if (n_ + len + 512 > kCap) flush();
+    if (len > kCap - 512) {  // longer than the buffer (not in practice): write through
+      ok_ &= std::fwrite(s, 1, len, f_) == len;
+      return;
+    }
+    std::memcpy(buf_.get() + n_, s, len);
+    n_ += len;
+  }
   void eol() {
-    buf_.push_back('\n');
-    if (buf_.size() > (1 << 20) - 512) flush();
+    if (n_ + 1 > kCap) flush();
+    buf_[n_++] = '\n';
+    if (n_ > kCap - 512) flush();
   }
   bool flush() {
-    const bool ok = std::fwrite(buf_.data(), 1, buf_.size(), f_) == buf_.size();
-    buf_.clear();
+    const bool ok = ok_ && std::fwrite(buf_.get(), 1, n_, f_) == n_;
+    n_ = 0;
+    ok_ = ok;  // a failed intermediate flush makes the final one report the error
     return ok;
   }
 
  private:
+  static constexpr size_t kCap = 1 << 20;
   std::FILE *f_;
-  std::string buf_;
+  std::unique_ptr<char[]> buf_;  ///< one allocation per run
+  size_t n_ = 0;
+  bool ok_ = true;
 };
 
 std::string json_escape(const std::string &s) {

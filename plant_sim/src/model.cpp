@@ -30,17 +30,6 @@ const char *seat_name(Seat s) {
 }
 
 // ------------------------------------------------------------------------------------------------ seat spring
-double SeatSpring::force(double Z) const {
-  double F = k_s * (Z - Z_adj);  // [S1] vertical spring (free length shifted by the weight adjustment)
-  if (qzss) {
-    const double y = Z0 - Z;                  // height above the horizontal-spring line (Eq. 16: Z0 - Z)
-    const double r = std::sqrt(c * c - y * y);  // a - x, Eq. 14
-    const double x = a - r;                   // horizontal spring length, Eq. 14
-    F += 2.0 * k_n * (b - x) * y / r;         // [S3] Eq. 13 negative-stiffness term
-  }
-  return F;
-}
-
 double SeatSpring::stiffness(double Z) const {
   double K = k_s;
   if (qzss) {
@@ -442,6 +431,10 @@ Simulator::Simulator(const Params &p, Seat seat)
             static_cast<uint64_t>(p.sim.seed), 1e-3,
             (model_.layout().wheelbase_m + p.road.wheel_envelope_m + p.road.drum_envelope_m) / p.sim.speed_mps + 0.01,
             p.road.enabled) {
+  // per-run constants of inputs_at() (the same divisions it made per call)
+  wheel_delay_s_ = model_.layout().wheelbase_m / model_.params().sim.speed_mps;
+  drum_window_s_ = model_.params().road.drum_envelope_m / model_.params().sim.speed_mps;
+  wheel_window_s_ = model_.params().road.wheel_envelope_m / model_.params().sim.speed_mps;
   n_sub_ = static_cast<int>(std::lround(1e-3 / p.sim.step_s));
   h_ = 1e-3 / n_sub_;
   Model::Inputs in;
@@ -459,23 +452,28 @@ void Simulator::set_command(double c) {
 }
 
 void Simulator::inputs_at(double t, Model::Inputs *in) const {
-  const double tw = t - model_.layout().wheelbase_m / model_.params().sim.speed_mps;  // [R5] wheels follow
-  const Params &p = model_.params();
+  const double tw = t - wheel_delay_s_;  // [R5] wheels follow
   // [R6] contact-patch enveloping
-  road_.enveloped2(t, p.road.drum_envelope_m / p.sim.speed_mps, in->q_drum, in->qd_drum);
-  road_.enveloped2(tw, p.road.wheel_envelope_m / p.sim.speed_mps, in->q_wheel, in->qd_wheel);
+  road_.enveloped2(t, drum_window_s_, in->q_drum, in->qd_drum);
+  road_.enveloped2(tw, wheel_window_s_, in->q_wheel, in->qd_wheel);
   in->c_cmd = c_cmd_;
   in->f_exc = model_.exciter(t);
+}
+
+// inputs_at() through the one-entry cache: the inputs are a function of t and the command only, so a hit
+// (the same t, no set_command since) returns exactly what inputs_at(t) would compute.
+void Simulator::inputs_cached(double t, Model::Inputs *in) const {
+  if (t == cache_t_) {
+    *in = cache_in_;
+  } else {
+    inputs_at(t, in);
+  }
 }
 
 void Simulator::rk4(const State &x0, double t0, double h, State *x1) const {
   Model::Inputs in;
   State k1, k2, k3, k4, xt;
-  if (t0 == cache_t_) {
-    in = cache_in_;
-  } else {
-    inputs_at(t0, &in);
-  }
+  inputs_cached(t0, &in);
   model_.deriv(x0, in, ph_, &k1);
   inputs_at(t0 + 0.5 * h, &in);
   xt = x0 + (0.5 * h) * k1;
@@ -498,7 +496,7 @@ void Simulator::advance(double t0, double h) {
   Model::Inputs in;
   auto gfun = [&](const State &xs, double ts, int half) {
     Model::Inputs i2;
-    inputs_at(ts, &i2);
+    inputs_cached(ts, &i2);  // the end of the step just integrated: a cache hit
     return m.contact_event(xs, i2, half, ph_[half]);
   };
   for (int guard = 0; guard < 8 && rem > 1e-9; ++guard) {
@@ -632,7 +630,7 @@ bool Simulator::check_bounds(std::string *why) const {
 
 Outputs Simulator::outputs() const {
   Model::Inputs in;
-  inputs_at(time(), &in);
+  inputs_cached(time(), &in);
   State dx;
   Model::Detail det;
   model_.deriv(x_, in, ph_, &dx, &det);

@@ -116,8 +116,17 @@ class WheelSoilTable {
 struct SeatSpring {
   bool qzss = false;
   double k_s = 0, k_n = 0, a = 0, b = 0, c = 0, Z0 = 0, Z_adj = 0;
-  /// Spring force pushing the seat up for compression Z (m), N. [S1]/[S3]
-  double force(double Z) const;
+  /// Spring force pushing the seat up for compression Z (m), N. [S1]/[S3] (inline: hot path)
+  double force(double Z) const {
+    double F = k_s * (Z - Z_adj);  // [S1] vertical spring (free length shifted by the weight adjustment)
+    if (qzss) {
+      const double y = Z0 - Z;                    // height above the horizontal-spring line (Eq. 16: Z0 - Z)
+      const double r = std::sqrt(c * c - y * y);  // a - x, Eq. 14
+      const double x = a - r;                     // horizontal spring length, Eq. 14
+      F += 2.0 * k_n * (b - x) * y / r;           // [S3] Eq. 13 negative-stiffness term
+    }
+    return F;
+  }
   /// Tangent stiffness dF/dZ, N/m (analytic derivative of Eq. 15).
   double stiffness(double Z) const;
   /// Potential energy, J (for the energy test). [S4]
@@ -225,8 +234,12 @@ class Simulator {
   mutable Stats stats_;
   mutable double cache_t_ = -1e300;  ///< time of cache_in_ (inputs at the end of the last RK4 step)
   mutable Model::Inputs cache_in_{};
+  double wheel_delay_s_ = 0.0;   ///< wheelbase / speed, s [R5]
+  double drum_window_s_ = 0.0;   ///< drum contact-patch window, s [R6]
+  double wheel_window_s_ = 0.0;  ///< wheel contact-patch window, s [R6]
 
   void inputs_at(double t, Model::Inputs *in) const;
+  void inputs_cached(double t, Model::Inputs *in) const;
   void rk4(const State &x0, double t0, double h, State *x1) const;
   void advance(double t0, double h);
   bool check_bounds(std::string *why) const;
