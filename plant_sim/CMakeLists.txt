@@ -32,7 +32,8 @@ add_library(plant_core STATIC
 target_include_directories(plant_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(plant_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus fuzzy_ref)
 # The physics is always optimised (also in the Debug/ASan builds) so the verification suite stays fast.
-target_compile_options(plant_core PRIVATE -O2 -fno-math-errno)
+# -O3 (not -ffast-math, no -march): IEEE operations unchanged, the CSVs are bit-identical to -O2 (checked).
+target_compile_options(plant_core PRIVATE -O3 -fno-math-errno)
 if(TARGET seat_protocol)
   target_link_libraries(plant_core PUBLIC seat_protocol)
   target_compile_definitions(plant_core PUBLIC PLANT_HAVE_PROTOCOL)
