@@ -12,8 +12,7 @@ import numpy as np
 import pytest
 from exp_common import BUILD, PLANT, ROOT
 
-sys.path.insert(0, str(ROOT / "tools"))
-from experiment_lib.calibrate import refine_points  # noqa: E402
+from roller_seat_analysis.experiment.calibrate import refine_points  # noqa: E402
 
 SPEC = """
 [run]

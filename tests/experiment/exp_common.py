@@ -2,7 +2,7 @@
 
 The reference runs ``roller_plant`` directly (not through tools/sweep's runner), reads the CSV with numpy
 and computes the metrics with the analysis package's public API, so a sweep/optimiser row can be checked
-against it without trusting experiment_lib's own plumbing.
+against it without trusting the experiment package's own plumbing.
 """
 import os
 import subprocess

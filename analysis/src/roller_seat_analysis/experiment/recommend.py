@@ -27,8 +27,8 @@ import statistics
 import sys
 from pathlib import Path
 
-from experiment_lib import paths
-from experiment_lib.spec import Spec, make_run
+from roller_seat_analysis.experiment import paths
+from roller_seat_analysis.experiment.spec import Spec, make_run
 
 PROFILE = "calibrated"
 SEEDS = (1, 2, 3)
@@ -53,7 +53,7 @@ def grid_points(quick: bool) -> list:
 
 def _fuzzygen():
     """tools/fuzzygen as a module (its FCL parser), loaded once."""
-    name = "experiment_lib._fuzzygen"
+    name = "roller_seat_analysis.experiment._fuzzygen"
     if name not in sys.modules:
         loader = importlib.machinery.SourceFileLoader(name, str(paths.fuzzygen_path()))
         mod = importlib.util.module_from_spec(importlib.util.spec_from_loader(name, loader))
@@ -119,7 +119,7 @@ def aggregate(rows: list, index: list, cands: list) -> list:
     Parameters
     ----------
     rows : list of dict
-        Result rows (``experiment_lib.runner``), in the order of ``index``.
+        Result rows (``roller_seat_analysis.experiment.runner``), in the order of ``index``.
     index : list of tuple
         ``(candidate key, (driver_mass_kg, speed_mps), seed)`` of each row.
     cands : list of dict
@@ -164,7 +164,7 @@ def paper_point(rows: list, index: list, cands: list) -> list:
     """Each candidate at the paper's operating point (85 kg, 1.67 m/s) of the calibrated profile, next to the
     paper: mean over the seeds of a_w (m/s^2), the 0.5-4 Hz seat-PSD peak ((m/s^2)^2/Hz) and its frequency (Hz),
     the a_w reduction against ``ps`` (%), and the paper's Tab. 7 PSD peak and a_w reduction of that seat."""
-    from experiment_lib.report import PAPER  # (report imports this module)
+    from roller_seat_analysis.experiment.report import PAPER  # (report imports this module)
 
     pt = (PAPER_MASS_KG, PAPER_SPEED_MPS)
     vals = {}
@@ -302,7 +302,7 @@ def markdown(rec: dict, table: list, quick: bool, duration_s: float, pp: list | 
     L += [
           "Reproduce: `./tools/experiment" + (" --quick" if quick else "") + "` (this file: "
           "`out/experiment/recommendation.md`; the tuned tables: `tools/optimize "
-          "tools/experiment_lib/specs/optimize_calibrated_<seat>.toml`).", ""]
+          "analysis/src/roller_seat_analysis/experiment/specs/optimize_calibrated_<seat>.toml`).", ""]
     return "\n".join(L)
 
 

@@ -5,8 +5,9 @@ import hashlib
 import os
 from pathlib import Path
 
-#: The repository root (this file is tools/experiment_lib/paths.py).
-ROOT = Path(__file__).resolve().parents[2]
+#: The repository root: ``$SEAT_ROOT``, or the checkout this file is in
+#: (analysis/src/roller_seat_analysis/experiment/paths.py; the editable install of tools/bootstrap).
+ROOT = Path(os.environ.get("SEAT_ROOT") or Path(__file__).resolve().parents[4])
 
 
 def build_dir() -> Path:

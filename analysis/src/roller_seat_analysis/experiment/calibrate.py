@@ -5,7 +5,7 @@
 The spec (``plant_sim/calibration/calibrate.toml``) names, *before* anything runs, the base profile, the
 record length and seeds, the parameter ranges (a grid), the three targets and the objective's weights.
 Every grid point is run for the passive seat (``ps``) and the measured configuration (``ps_qzss``) and
-every seed, on the sweep machinery (:mod:`experiment_lib.sweep`: Dask, one task per run, journalled in
+every seed, on the sweep machinery (:mod:`roller_seat_analysis.experiment.sweep`: Dask, one task per run, journalled in
 ``DIR/sweep/runs.jsonl``, so an interrupted calibration resumes where it stopped). Only these targets enter
 the objective (plant_sim/MODEL.md section K), each as the mean over the seeds:
 
@@ -40,8 +40,8 @@ from pathlib import Path
 
 import numpy as np
 
-from experiment_lib import paths
-from experiment_lib.spec import PROFILES, Spec, SpecError, _line_of, expand_range, format_value, make_run
+from roller_seat_analysis.experiment import paths
+from roller_seat_analysis.experiment.spec import PROFILES, Spec, SpecError, _line_of, expand_range, format_value, make_run
 
 SEATS = ("ps", "ps_qzss")
 TARGET_KEYS = {"psd_peak_m2ps3": (1e-6, 100.0), "psd_tolerance": (0.01, 1.0), "e_p95_max_m": (1e-4, 0.2),
@@ -483,7 +483,7 @@ def main(argv=None) -> int:
     if out.exists() and not out.is_dir():
         print(f"plant_sim/calibrate: -o {out}: exists and is not a folder", file=sys.stderr)
         return 2
-    from experiment_lib.sweep import dask_client, run_sweep
+    from roller_seat_analysis.experiment.sweep import dask_client, run_sweep
     points, rows = grid_points(cal), []
     spacing = initial_spacing(cal)
     stages = []

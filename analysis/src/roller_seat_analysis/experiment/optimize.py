@@ -58,9 +58,9 @@ from pathlib import Path
 
 import numpy as np
 
-from experiment_lib import fcl, paths
-from experiment_lib.spec import SEMI_ACTIVE, SpecError, _check_param, _line_of, format_value, make_run
-from experiment_lib.sweep import dask_client, run_batch
+from roller_seat_analysis.experiment import fcl, paths
+from roller_seat_analysis.experiment.spec import SEMI_ACTIVE, SpecError, _check_param, _line_of, format_value, make_run
+from roller_seat_analysis.experiment.sweep import dask_client, run_batch
 
 PENALTY = 1.0e3  # objective and constraint value of a failed evaluation
 MIN_CENTRE_GAP_NSPM = 20.0  # inner output centres kept at least this far apart (and from the ends), N*s/m
@@ -441,7 +441,7 @@ def optimize(cfg: dict, out_dir, client=None, workers: int | None = None, schedu
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="tools/optimize", description=__doc__.split("\n\n")[0])
-    ap.add_argument("spec", help="optimiser spec (TOML); format in tools/experiment_lib/optimize.py")
+    ap.add_argument("spec", help="optimiser spec (TOML); format in analysis/src/roller_seat_analysis/experiment/optimize.py")
     ap.add_argument("-o", "--out", required=True, help="output folder")
     ap.add_argument("--scheduler", help="address of an existing Dask scheduler")
     ap.add_argument("--workers", type=int, help="LocalCluster worker processes (default: CPU count)")

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from experiment_lib import metrics as metrics_mod
-from experiment_lib import recommend
+from roller_seat_analysis.experiment import metrics as metrics_mod
+from roller_seat_analysis.experiment import recommend
 
 #: The paper's results (REFERENCE.md §1).
 PAPER = {
@@ -419,7 +419,7 @@ def index_html(s: dict, plots: dict, comparison: str) -> str:
 def write_report(out: Path, by_config: dict, sweep_rows: dict, meta: dict, timings: dict, work: Path,
                  recommendation: dict | None = None) -> dict:
     """Write run files, sweep tables, ``comparison.md`` and ``index.html`` into ``out``; return the summary dict.
-    ``recommendation`` (:func:`experiment_lib.recommend.summarise`) leads ``index.html`` and goes into the summary."""
+    ``recommendation`` (:func:`roller_seat_analysis.experiment.recommend.summarise`) leads ``index.html`` and goes into the summary."""
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
     cols, pp = {}, {}

@@ -1,6 +1,6 @@
 """``tools/sweep SPEC.toml [--scheduler tcp://HOST:PORT] [--workers N] -o DIR``: sweeps on dask.distributed.
 
-Each run of the spec (:mod:`experiment_lib.spec`) is one Dask task (:func:`experiment_lib.runner.execute`)
+Each run of the spec (:mod:`roller_seat_analysis.experiment.spec`) is one Dask task (:func:`roller_seat_analysis.experiment.runner.execute`)
 on a ``LocalCluster`` (default, N worker processes, one thread each) or on an existing scheduler.
 Outputs in DIR:
 
@@ -10,7 +10,7 @@ Outputs in DIR:
     failed runs are retried.
 ``results.csv``, ``results.parquet``
     one row per run of the spec, in spec order: parameters, ``status`` (ok/failed), ``error``, the metrics
-    of :data:`experiment_lib.metrics.METRICS`, wall time, plant version. Written atomically at the end.
+    of :data:`roller_seat_analysis.experiment.metrics.METRICS`, wall time, plant version. Written atomically at the end.
 ``runs/<id>/``
     only with ``keep_csv = true``: each run's plant CSV and log.
 """
@@ -25,9 +25,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-from experiment_lib import paths, runner
-from experiment_lib.metrics import METRICS
-from experiment_lib.spec import Spec, SpecError, load_spec
+from roller_seat_analysis.experiment import paths, runner
+from roller_seat_analysis.experiment.metrics import METRICS
+from roller_seat_analysis.experiment.spec import Spec, SpecError, load_spec
 
 FIRST_COLS = ["id", "label", "status", "seat", "controller", "transport", "duration", "seed", "speed",
               "driver_mass", "road", "drum_freq", "config"]
@@ -237,7 +237,7 @@ def main(argv=None) -> int:
                  epilog="exit codes: 0 all runs ok or some failed (listed on stderr), 1 every run failed, "
                         "2 bad spec or arguments (one line naming the file, line and field; nothing written)",
                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("spec", help="sweep spec (TOML), format in tools/experiment_lib/spec.py")
+    ap.add_argument("spec", help="sweep spec (TOML), format in analysis/src/roller_seat_analysis/experiment/spec.py")
     ap.add_argument("-o", "--out", required=True, help="output folder (results.csv/.parquet, runs.jsonl)")
     ap.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://10.0.0.1:8786")
     ap.add_argument("--workers", type=int, help="LocalCluster worker processes (default: CPU count)")

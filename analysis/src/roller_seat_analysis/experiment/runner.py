@@ -13,9 +13,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from experiment_lib import metrics as metrics_mod
-from experiment_lib import paths
-from experiment_lib.spec import PARAMS, Run, format_value
+from roller_seat_analysis.experiment import metrics as metrics_mod
+from roller_seat_analysis.experiment import paths
+from roller_seat_analysis.experiment.spec import PARAMS, Run, format_value
 
 #: exit codes of roller_plant (plant contract)
 EXIT_TEXT = {2: "bad input", 3: "divergence"}
@@ -77,7 +77,7 @@ def execute(run: Run, run_id: str, plant: str | None = None, sil: str | None = N
     run_id : str
         Its id (names the kept folder).
     plant, sil : str, optional
-        Paths of ``roller_plant`` and ``tools/sil`` (defaults: :mod:`experiment_lib.paths`).
+        Paths of ``roller_plant`` and ``tools/sil`` (defaults: :mod:`roller_seat_analysis.experiment.paths`).
     keep_dir : str, optional
         Keep the run's files under ``keep_dir/<run_id>/`` (plant.csv, meta, logs); otherwise a temporary
         folder on the worker is removed after the metrics are computed.

@@ -1,6 +1,6 @@
 """The experiment of ``tools/experiment`` (after bootstrap + build): paper point, Fig. 10 sweeps, report.
 
-Steps, all runs as Dask tasks on one cluster (:mod:`experiment_lib.sweep`):
+Steps, all runs as Dask tasks on one cluster (:mod:`roller_seat_analysis.experiment.sweep`):
 
 1. The paper's operating point (Tab. 3-6 defaults of the plant: v0 = 1.67 m/s, f = 28 Hz, m_s = 85 kg,
    the paper's road), four seats, ``duration`` s (60 s: the PSD resolves 0.1 Hz). ``ps``/``ps_qzss`` run in
@@ -9,9 +9,9 @@ Steps, all runs as Dask tasks on one cluster (:mod:`experiment_lib.sweep`):
    paper's idealised ``float`` controller for both semi-active seats.
 2. The Fig. 10 sweeps (``specs/fig10_mass.toml``, ``specs/fig10_speed.toml``) through ``tools/sweep``'s engine.
    Steps 1-2 use the ``paper`` profile (the paper-literal plant).
-3. The recommendation (:mod:`experiment_lib.recommend`): the ``calibrated`` profile, passive seats, the
+3. The recommendation (:mod:`roller_seat_analysis.experiment.recommend`): the ``calibrated`` profile, passive seats, the
    paper's rule table and the checked-in tuned tables on the Fig. 10 grids with road seeds 1-3 (60 s runs).
-4. The report (:mod:`experiment_lib.report`): ``index.html`` (led by the recommendation), ``summary.json``,
+4. The report (:mod:`roller_seat_analysis.experiment.report`): ``index.html`` (led by the recommendation), ``summary.json``,
    ``comparison.md`` (paper profile vs the paper), ``recommendation.md`` (calibrated profile), run CSVs,
    ``sweeps/`` and ``calibrated/results.{csv,parquet}``.
 
@@ -30,9 +30,9 @@ import time
 import tomllib
 from pathlib import Path
 
-from experiment_lib import paths, recommend, report
-from experiment_lib.spec import Spec, build_runs, make_run
-from experiment_lib.sweep import dask_client, run_sweep
+from roller_seat_analysis.experiment import paths, recommend, report
+from roller_seat_analysis.experiment.spec import Spec, build_runs, make_run
+from roller_seat_analysis.experiment.sweep import dask_client, run_sweep
 
 SPECS = Path(__file__).resolve().parent / "specs"
 
