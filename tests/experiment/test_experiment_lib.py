@@ -89,7 +89,7 @@ def test_trend_and_reductions():
 
 
 def _summary_for_page(failed_speed=True):
-    row = {"a_w_mps2": 1.6, "rms_mps2": 3.0, "vdv_mps175": 4.4, "mtvv_mps2": 2.5, "crest": 3.0, "psd_peak_hz": 2.0,
+    row = {"a_w_mps2": 1.6, "rms_mps2": 3.0, "vdv_mps175": 4.4, "mtvv_mps2": 2.5, "crest_factor": 3.0, "psd_peak_hz": 2.0,
            "psd_peak_m2ps3": 18.2, "seat_factor": 0.18, "defl_max_abs_m": 0.12, "c_semi_mean_Nspm": 0.0,
            "wall_s": 0.2, "status": "ok"}
     pp = {k: dict(row) for k in ("ps", "sas", "ps_qzss", "sas_qzss", "sas_float", "sas_qzss_float")}

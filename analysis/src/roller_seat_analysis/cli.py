@@ -11,10 +11,10 @@ import os
 import sys
 
 from roller_seat_analysis import __version__, logs
+from roller_seat_analysis.constants import PSD_BAND_HZ
 
 # scipy/matplotlib load lazily (inside the commands): `--help`, `--version` and argument errors stay fast.
 WEIGHTING_NAMES = ("Wd", "Wf", "Wk")        # = sorted(roller_seat_analysis.iso2631.WEIGHTINGS), checked by a test
-PSD_BAND_HZ = (0.5, 4.0)                     # = roller_seat_analysis.summary.PSD_BAND_HZ, checked by a test
 EU_ACTION_VALUE_MPS2, EU_LIMIT_VALUE_MPS2 = 0.5, 1.15   # = roller_seat_analysis.iso2631's, checked by a test
 
 PROG = "seat-analysis"

@@ -14,12 +14,11 @@ from pathlib import Path
 import numpy as np
 
 from roller_seat_analysis import iso2631, logs, spectral
+from roller_seat_analysis.constants import PSD_BAND_HZ
 
 __all__ = ["Summary", "summarize", "summarize_columns", "label_for", "end_stops_of", "PSD_BAND_HZ", "MIN_DURATION_S",
            "reduction_pct", "REDUCTION_CONVENTION"]
 
-#: The paper's low-frequency band of interest (Fig. 9, Tab. 7), Hz.
-PSD_BAND_HZ = (0.5, 4.0)
 #: Shortest record summarised: one MTVV window (1 s running RMS, ISO 2631-1 6.3.3).
 MIN_DURATION_S = 1.0
 #: Field logs below this rate are resampled up to it (integer factor) before weighting: the digital Wk

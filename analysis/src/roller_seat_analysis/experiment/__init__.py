@@ -5,7 +5,7 @@ The package sits behind three thin scripts (see the README):
 ``tools/sweep SPEC.toml -o DIR``
     :mod:`roller_seat_analysis.experiment.sweep` -- expand a TOML sweep spec (:mod:`roller_seat_analysis.experiment.spec`) into plant runs,
     execute each run as one ``dask.distributed`` task (:mod:`roller_seat_analysis.experiment.runner`), collect one results
-    table with the ride-comfort metrics of the ``analysis`` package (:mod:`roller_seat_analysis.experiment.metrics`).
+    table with the ride-comfort metrics of the ``analysis`` package (:mod:`roller_seat_analysis.metrics`).
 ``tools/optimize SPEC.toml -o DIR``
     :mod:`roller_seat_analysis.experiment.optimize` -- a pymoo GA over the 25 rule consequents (optionally the inner output
     centres), objective = mean seat a_w over scenarios, constraint = suspension travel limit; writes the

@@ -40,10 +40,11 @@ from pathlib import Path
 
 import numpy as np
 
+from roller_seat_analysis.constants import PAPER_PSD_PEAK_HZ, PASSIVE
 from roller_seat_analysis.experiment import paths
 from roller_seat_analysis.experiment.spec import PROFILES, Spec, SpecError, _line_of, expand_range, format_value, make_run
 
-SEATS = ("ps", "ps_qzss")
+SEATS = PASSIVE  # the calibration targets are the passive seats
 TARGET_KEYS = {"psd_peak_m2ps3": (1e-6, 100.0), "psd_tolerance": (0.01, 1.0), "e_p95_max_m": (1e-4, 0.2),
                "ec_p95_max_mps": (1e-3, 5.0), "floor_a_w_max_mps2": (0.01, 50.0)}
 OBJ_KEYS = {"prior_weight": (0.0, 10.0), "hinge_scale": (1e-3, 10.0)}
@@ -372,7 +373,7 @@ def render_md(cal: dict, ev: dict) -> str:
     lines.append(row("(b) ps p95 abs(ec), m/s", st["ec_p95_mps"], f"≤ {t['ec_p95_max_mps']:g}", f"excess {100 * res['b_ec']:.1f} %"))
     lines.append(row("(c) cab-floor a_w, m/s²", st["floor_a_w_mps2"], f"≤ {t['floor_a_w_max_mps2']:g}", f"excess {100 * res['c']:.1f} %"))
     lines += ["", f"ps_qzss PSD peak frequency: {st['psd_peak_hz']['mean']:.3g} Hz "
-              f"({st['psd_peak_hz']['min']:.3g}–{st['psd_peak_hz']['max']:.3g}; paper Tab. 7: 3.698 Hz). "
+              f"({st['psd_peak_hz']['min']:.3g}–{st['psd_peak_hz']['max']:.3g}; paper Tab. 7: {PAPER_PSD_PEAK_HZ:g} Hz). "
               f"ps a_w {st['ps_a_w_mps2']['mean']:.3g} m/s², ps_qzss a_w {st['ps_qzss_a_w_mps2']['mean']:.3g} m/s², "
               f"end-stop impacts per run {st['end_stop_impacts']['mean']:.3g}.", "",
               "## Grid, best first", "",

@@ -59,7 +59,8 @@ from pathlib import Path
 import numpy as np
 
 from roller_seat_analysis.experiment import fcl, paths
-from roller_seat_analysis.experiment.spec import SEMI_ACTIVE, SpecError, _check_param, _line_of, format_value, make_run
+from roller_seat_analysis.constants import SEMI_ACTIVE
+from roller_seat_analysis.experiment.spec import SpecError, _check_param, _line_of, format_value, make_run
 from roller_seat_analysis.experiment.sweep import dask_client, run_batch
 
 PENALTY = 1.0e3  # objective and constraint value of a failed evaluation

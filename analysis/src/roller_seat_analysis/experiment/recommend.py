@@ -27,6 +27,7 @@ import statistics
 import sys
 from pathlib import Path
 
+from roller_seat_analysis.constants import PAPER
 from roller_seat_analysis.experiment import paths
 from roller_seat_analysis.experiment.spec import Spec, make_run
 
@@ -164,7 +165,6 @@ def paper_point(rows: list, index: list, cands: list) -> list:
     """Each candidate at the paper's operating point (85 kg, 1.67 m/s) of the calibrated profile, next to the
     paper: mean over the seeds of a_w (m/s^2), the 0.5-4 Hz seat-PSD peak ((m/s^2)^2/Hz) and its frequency (Hz),
     the a_w reduction against ``ps`` (%), and the paper's Tab. 7 PSD peak and a_w reduction of that seat."""
-    from roller_seat_analysis.experiment.report import PAPER  # (report imports this module)
 
     pt = (PAPER_MASS_KG, PAPER_SPEED_MPS)
     vals = {}
@@ -191,7 +191,7 @@ def _paper_point_md(pp: list) -> list:
         return "-" if v is None else f"{v:{fmt}}"
 
     L = ["| seat | controller | a_w (m/s²) | a_w reduction vs ps | paper's reduction vs ps | PSD peak ((m/s²)²/Hz) "
-         "| at (Hz) | paper PSD peak (at 3.698 Hz) |", "|---|---|---|---|---|---|---|---|"]
+         f"| at (Hz) | paper PSD peak (at {PAPER['psd_peak_hz']:g} Hz) |", "|---|---|---|---|---|---|---|---|"]
     for e in pp:  # reductions as everywhere in the reports: 100 (ps - x) / ps, positive = lower than ps
         L.append(f"| {e['seat']} | {e['table']} | {f(e['a_w_mps2'], '.3f')} | "
                  f"{'-' if e['a_w_reduction_pct'] is None else _signed(e['a_w_reduction_pct']) + ' %'} | "

@@ -1,7 +1,7 @@
 """The experiment's report: ``summary.json``, ``comparison.md`` (ours vs the paper), ``index.html``, run files.
 
 Pure functions compute the comparison quantities (:func:`reductions`, :func:`trend`); the writers only format.
-The paper's numbers are constants here (Nguyen, Zhang & Zhou 2023, Sec. 3.2-3.3, Tab. 7, Fig. 10).
+The paper's numbers come from :mod:`roller_seat_analysis.constants` (Sec. 3.3, Tab. 7, Fig. 10).
 """
 from __future__ import annotations
 
@@ -16,20 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from roller_seat_analysis.experiment import metrics as metrics_mod
+from roller_seat_analysis import metrics as metrics_mod
+from roller_seat_analysis.constants import PAPER, SEAT_NAME, SEATS
 from roller_seat_analysis.experiment import recommend
-
-#: The paper's results (REFERENCE.md §1).
-PAPER = {
-    "a_w_reduction_pct": {"sas": 38.5, "ps_qzss": 69.6, "sas_qzss": 75.7},
-    "psd_peak_m2ps3": {"ps": 0.529, "sas": 0.351, "ps_qzss": 0.194, "sas_qzss": 0.136},
-    "psd_peak_hz": 3.698,
-    "psd_reduction_pct": {"sas": 33.6, "ps_qzss": 63.3, "sas_qzss": 74.3},
-    "fig10_mass_trend": "a_w falls as the driver mass rises (PS, PS+QZSS, SAS+QZSS); SAS+QZSS lowest and flattest",
-    "fig10_speed_trend": "a_w rises with the speed (all seats); SAS+QZSS lowest at every speed",
-}
-SEATS = ("ps", "sas", "ps_qzss", "sas_qzss")
-SEAT_NAME = {"ps": "PS", "sas": "SAS", "ps_qzss": "PS + QZSS", "sas_qzss": "SAS + QZSS"}
 
 #: Short names of the model assumptions that explain a difference from the paper (text: :func:`assumptions`).
 ASSUMPTION_KEYS = ("c_s", "excitation", "qzss", "controller", "a_w", "psd", "travel", "mass")
@@ -69,7 +58,7 @@ def assumptions(s: dict) -> dict:
                        f"c = 218 N*s/m as printed, cab bounce zeta ~ 0.01): the cab floor reaches a_w "
                        f"{_f(min(floor) if floor else None, 2)}-{_f(max(floor) if floor else None, 2)} m/s^2 here, "
                        f"and all seat levels scale with it: our PS PSD peak is "
-                       f"{_f(pk_ps / PAPER['psd_peak_m2ps3']['ps'] if pk_ps else None, 1)}x the paper's 0.529."),
+                       f"{_f(pk_ps / PAPER['psd_peak_m2ps3']['ps'] if pk_ps else None, 1)}x the paper's {PAPER['psd_peak_m2ps3']['ps']:g}."),
         "qzss": ("QZSS (MODEL.md [S3], [S6]): the geometry of Tab. 3 (b = 0.2444 m, c = 0.1784 m, Z0 = 0.1735 m) "
                  "with k_n = alpha*k_s/2 only about halves the stiffness at the design point - it is not "
                  "quasi-zero - so the QZSS gain is smaller than the paper's."),
@@ -81,7 +70,7 @@ def assumptions(s: dict) -> dict:
                 "Both are tabulated; the reductions differ between them."),
         "psd": (f"PSD estimate: Welch with 0.1 Hz resolution over the whole record (roller_seat_analysis.spectral). Our 0.5-4 Hz "
                 f"peaks sit at {', '.join(f'{v:g}' for v in f_pk)} Hz for the seats, i.e. a common vehicle mode "
-                f"(frames' pitch/bounce, MODEL.md Sec. 6) passed through, like the paper's single 3.698 Hz for all "
+                f"(frames' pitch/bounce, MODEL.md Sec. 6) passed through, like the paper's single {PAPER['psd_peak_hz']:g} Hz for all "
                 f"four seats; the mode frequency follows the estimated inertias [G]."),
         "travel": (("Seat travel: " + (f"end stops at +-{stop:g} m (seat.end_stop_m)" if stop else
                     "no end stops (seat.end_stop_m = 0, as in the paper's model)") +
@@ -330,7 +319,7 @@ PLOT_CAPTIONS = {
     "time": "Seat vertical acceleration (unweighted) over the last 10 s of each run at the paper's operating point "
             "(cf. the paper's Fig. 8a).",
     "psd": "Power spectral density of the seat acceleration (Welch, 0.1 Hz resolution); shaded: the 0.5-4 Hz band "
-           "of the paper's Tab. 7; crosses: the paper's peaks at 3.698 Hz.",
+           f"of the paper's Tab. 7; crosses: the paper's peaks at {PAPER['psd_peak_hz']:g} Hz.",
     "aw": "Seat a_w (ISO 2631-1 Wk-weighted RMS) of each seat at the paper's operating point (cf. the paper's "
           "Fig. 8b).",
     "fig10_mass": "Seat a_w vs the driver mass at the paper's speed (cf. the paper's Fig. 10(a)); a cross on the "
@@ -341,7 +330,7 @@ PLOT_CAPTIONS = {
 #: Columns of the paper-point table: key, header (unit), decimals.
 POINT_COLUMNS = [
     ("a_w_mps2", "a_w (Wk) m/s²", 3), ("rms_mps2", "RMS unweighted m/s²", 3), ("vdv_mps175", "VDV m/s^1.75", 3),
-    ("mtvv_mps2", "MTVV m/s²", 3), ("crest", "crest factor", 2), ("psd_peak_m2ps3", "PSD peak 0.5-4 Hz (m/s²)²/Hz", 3),
+    ("mtvv_mps2", "MTVV m/s²", 3), ("crest_factor", "crest factor", 2), ("psd_peak_m2ps3", "PSD peak 0.5-4 Hz (m/s²)²/Hz", 3),
     ("psd_peak_hz", "at Hz", 2), ("seat_factor", "SEAT factor", 3), ("defl_max_abs_m", "max |seat deflection| m", 4),
     ("c_semi_mean_Nspm", "mean C_semi N·s/m", 1), ("wall_s", "run time s", 2),
 ]

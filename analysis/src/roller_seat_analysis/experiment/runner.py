@@ -13,7 +13,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from roller_seat_analysis.experiment import metrics as metrics_mod
+from roller_seat_analysis import metrics as metrics_mod
 from roller_seat_analysis.experiment import paths
 from roller_seat_analysis.experiment.spec import PARAMS, Run, format_value
 

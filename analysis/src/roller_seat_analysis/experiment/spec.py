@@ -37,8 +37,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-SEATS = ("ps", "sas", "ps_qzss", "sas_qzss")
-SEMI_ACTIVE = ("sas", "sas_qzss")
+from roller_seat_analysis.constants import SEATS, SEMI_ACTIVE
+
 CONTROLLERS = ("float", "firmware")
 TRANSPORTS = ("plant", "sil-lcm", "sil-vcan")
 ROADS = tuple("ABCDEFGH") + ("paper",)

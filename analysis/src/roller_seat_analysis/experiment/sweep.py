@@ -10,7 +10,7 @@ Outputs in DIR:
     failed runs are retried.
 ``results.csv``, ``results.parquet``
     one row per run of the spec, in spec order: parameters, ``status`` (ok/failed), ``error``, the metrics
-    of :data:`roller_seat_analysis.experiment.metrics.METRICS`, wall time, plant version. Written atomically at the end.
+    of :data:`roller_seat_analysis.metrics.METRICS`, wall time, plant version. Written atomically at the end.
 ``runs/<id>/``
     only with ``keep_csv = true``: each run's plant CSV and log.
 """
@@ -26,7 +26,7 @@ import tempfile
 from pathlib import Path
 
 from roller_seat_analysis.experiment import paths, runner
-from roller_seat_analysis.experiment.metrics import METRICS
+from roller_seat_analysis.metrics import METRICS
 from roller_seat_analysis.experiment.spec import Spec, SpecError, load_spec
 
 FIRST_COLS = ["id", "label", "status", "seat", "controller", "transport", "duration", "seed", "speed",
