@@ -104,7 +104,8 @@ def test_reductions_are_relative_to_ps_of_the_same_variation(study):
 
 @pytest.mark.parametrize("args, needle", [
     (["--duration", "0"], "--duration 0: allowed 1 ... 3600 s"),
-    (["--jobs", "0"], "--jobs 0: allowed 1 ... 64"),
+    (["--workers", "0"], "--workers 0: allowed 1 ... 64"),
+    (["--jobs", "65"], "--workers 65: allowed 1 ... 64"),
     (["--set-name", "huge"], "invalid choice"),
     (["--only", "("], "not a regular expression"),
     (["--plant", "/nonexistent/roller_plant"], "not found or not executable"),

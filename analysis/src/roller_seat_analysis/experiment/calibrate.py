@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from roller_seat_analysis.constants import PAPER_PSD_PEAK_HZ, PASSIVE
-from roller_seat_analysis.experiment import paths
+from roller_seat_analysis.experiment import cli_options, paths
 from roller_seat_analysis.experiment.spec import PROFILES, Spec, SpecError, _line_of, expand_range, format_value, make_run
 
 SEATS = PASSIVE  # the calibration targets are the passive seats
@@ -458,27 +458,23 @@ def chosen_toml(cal: dict, ev: dict) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="plant_sim/calibrate", description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    ap = cli_options.Parser(prog="plant_sim/calibrate", description=__doc__.split("\n\n")[0],
+                            formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("spec", help="calibration spec (TOML), e.g. plant_sim/calibration/calibrate.toml")
-    ap.add_argument("-o", "--out", required=True, help="output folder (calibration.{json,md,png}, chosen.toml, sweep/)")
-    ap.add_argument("--scheduler", help="address of an existing Dask scheduler")
-    ap.add_argument("--workers", type=int, help="LocalCluster worker processes (default: CPU count)")
-    ap.add_argument("--plant", help="roller_plant binary (default: build/release/bin/roller_plant or $SEAT_PLANT)")
-    ap.add_argument("--no-progress", action="store_true")
+    cli_options.add_shared(ap, out_help="output folder (calibration.{json,md,png}, chosen.toml, sweep/)")
     a = ap.parse_args(argv)
     if a.workers is not None and a.workers < 1:
-        print("plant_sim/calibrate: --workers must be >= 1", file=sys.stderr)
+        print(f"plant_sim/calibrate: {cli_options.shared_problem(a, need_plant=False)}", file=sys.stderr)
         return 2
     try:
         cal = load_calibration_spec(a.spec)
     except SpecError as e:
         print(f"plant_sim/calibrate: {e}", file=sys.stderr)
         return 2
-    plant = a.plant or str(paths.plant_path())
-    if not a.scheduler and not os.access(plant, os.X_OK):
-        print(f"plant_sim/calibrate: plant binary {plant} not found (cmake --preset release && cmake --build "
-              f"--preset release --target roller_plant, or pass --plant)", file=sys.stderr)
+    plant = cli_options.plant_of(a)
+    problem = cli_options.shared_problem(a)
+    if problem:
+        print(f"plant_sim/calibrate: {problem}", file=sys.stderr)
         return 2
     out = Path(a.out)
     if out.exists() and not out.is_dir():

@@ -30,7 +30,7 @@ import time
 import tomllib
 from pathlib import Path
 
-from roller_seat_analysis.experiment import paths, recommend, report
+from roller_seat_analysis.experiment import cli_options, paths, recommend, report
 from roller_seat_analysis.experiment.spec import Spec, build_runs, make_run
 from roller_seat_analysis.experiment.sweep import dask_client, run_sweep
 
@@ -77,27 +77,24 @@ def git_describe() -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="tools/experiment", description="paper reproduction + sweeps + report")
-    ap.add_argument("-o", "--out", default=str(paths.ROOT / "out" / "experiment"), help="report folder")
+    ap = cli_options.Parser(prog="tools/experiment", description="paper reproduction + sweeps + report")
+    cli_options.add_shared(ap, out_help="report folder", out_default=str(paths.ROOT / "out" / "experiment"))
     ap.add_argument("--quick", action="store_true", help="reduced run (20 s paper point, coarse 10 s sweeps)")
     ap.add_argument("--fast", action="store_true", help="sas* in-process (--controller firmware), no SIL")
     ap.add_argument("--bus", choices=("lcm", "vcan"), default="lcm", help="SIL bus for the sas* runs")
     ap.add_argument("--duration", type=float, help="paper-point run length, s (default 60, quick 20)")
     ap.add_argument("--seed", type=int, default=1, help="road seed (default 1)")
-    ap.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: CPU count)")
-    ap.add_argument("--scheduler", help="existing Dask scheduler address (tcp://HOST:PORT)")
-    ap.add_argument("--plant", help="roller_plant binary (default: <build>/bin/roller_plant)")
     ap.add_argument("--no-sweeps", action="store_true", help="skip the Fig. 10 sweeps")
     ap.add_argument("--no-recommendation", action="store_true",
                     help="skip the calibrated-profile recommendation (step 3)")
-    ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--strict", action="store_true", help="exit 1 when any run failed (default: report them, exit 0)")
     a = ap.parse_args(argv)
     t_start = time.perf_counter()
     out = Path(a.out)
-    plant = a.plant or str(paths.plant_path())
-    if not os.access(plant, os.X_OK):
-        print(f"experiment: plant binary {plant} not found (build the release preset)", file=sys.stderr)
+    plant = cli_options.plant_of(a)
+    problem = cli_options.shared_problem(a)
+    if problem:
+        print(f"experiment: {problem}", file=sys.stderr)
         return 2
     duration = a.duration or (20.0 if a.quick else 60.0)
     mode = "fast" if a.fast else a.bus

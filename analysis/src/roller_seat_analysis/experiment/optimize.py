@@ -58,7 +58,7 @@ from pathlib import Path
 
 import numpy as np
 
-from roller_seat_analysis.experiment import fcl, paths
+from roller_seat_analysis.experiment import cli_options, fcl, paths
 from roller_seat_analysis.constants import SEMI_ACTIVE
 from roller_seat_analysis.experiment.spec import SpecError, _check_param, _line_of, format_value, make_run
 from roller_seat_analysis.experiment.sweep import dask_client, run_batch
@@ -441,13 +441,9 @@ def optimize(cfg: dict, out_dir, client=None, workers: int | None = None, schedu
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="tools/optimize", description=__doc__.split("\n\n")[0])
+    ap = cli_options.Parser(prog="tools/optimize", description=__doc__.split("\n\n")[0])
     ap.add_argument("spec", help="optimiser spec (TOML); format in analysis/src/roller_seat_analysis/experiment/optimize.py")
-    ap.add_argument("-o", "--out", required=True, help="output folder")
-    ap.add_argument("--scheduler", help="address of an existing Dask scheduler")
-    ap.add_argument("--workers", type=int, help="LocalCluster worker processes (default: CPU count)")
-    ap.add_argument("--plant", help="roller_plant binary (default: build/release/bin/roller_plant or $SEAT_PLANT)")
-    ap.add_argument("--no-progress", action="store_true")
+    cli_options.add_shared(ap, out_help="output folder (best.fcl, tables/, report.md, history.csv)")
     a = ap.parse_args(argv)
     try:
         cfg = load_opt_spec(a.spec)
@@ -458,10 +454,10 @@ def main(argv=None) -> int:
     except (OSError, fcl.FclError) as e:
         print(f"tools/optimize: {cfg['fcl']}: {e}", file=sys.stderr)
         return 2
-    plant = a.plant or str(paths.plant_path())
-    if not a.scheduler and not os.access(plant, os.X_OK):
-        print(f"tools/optimize: plant binary {plant} not found (build the release preset or pass --plant)",
-              file=sys.stderr)
+    plant = cli_options.plant_of(a)
+    problem = cli_options.shared_problem(a)
+    if problem:
+        print(f"tools/optimize: {problem}", file=sys.stderr)
         return 2
     r = optimize(cfg, a.out, workers=a.workers, scheduler=a.scheduler, plant=plant, progress=not a.no_progress)
     print(f"tools/optimize: mean a_w {r['before_mean_a_w_mps2']:.4f} -> {r['after_mean_a_w_mps2']:.4f} m/s^2; "

@@ -25,7 +25,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from roller_seat_analysis.experiment import paths, runner
+from roller_seat_analysis.experiment import cli_options, paths, runner
 from roller_seat_analysis.metrics import METRICS
 from roller_seat_analysis.experiment.spec import Spec, SpecError, load_spec
 
@@ -211,14 +211,6 @@ def run_sweep(spec: Spec, out_dir, client=None, scheduler: str | None = None, wo
     return rows
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse with a one-line error (exit 2)."""
-
-    def error(self, message):  # noqa: D102
-        sys.stderr.write(f"tools/sweep: error: {message} (see tools/sweep --help)\n")
-        sys.exit(2)
-
-
 def _out_problem(out: str) -> str | None:
     """Why ``-o`` cannot be the output folder (exists as a non-folder, a file on its path, empty), or None."""
     if not out:
@@ -233,19 +225,15 @@ def _out_problem(out: str) -> str | None:
 
 
 def main(argv=None) -> int:
-    ap = _Parser(prog="tools/sweep", description=__doc__.split("\n\n")[0],
+    ap = cli_options.Parser(prog="tools/sweep", description=__doc__.split("\n\n")[0],
                  epilog="exit codes: 0 all runs ok or some failed (listed on stderr), 1 every run failed, "
                         "2 bad spec or arguments (one line naming the file, line and field; nothing written)",
                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("spec", help="sweep spec (TOML), format in analysis/src/roller_seat_analysis/experiment/spec.py")
-    ap.add_argument("-o", "--out", required=True, help="output folder (results.csv/.parquet, runs.jsonl)")
-    ap.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://10.0.0.1:8786")
-    ap.add_argument("--workers", type=int, help="LocalCluster worker processes (default: CPU count)")
-    ap.add_argument("--plant", help="roller_plant binary (default: build/release/bin/roller_plant or $SEAT_PLANT)")
-    ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+    cli_options.add_shared(ap, out_help="output folder (results.csv/.parquet, runs.jsonl)")
     a = ap.parse_args(argv)
     if a.workers is not None and a.workers < 1:
-        print("tools/sweep: --workers must be >= 1", file=sys.stderr)
+        print(f"tools/sweep: {cli_options.shared_problem(a, need_plant=False)}", file=sys.stderr)
         return 2
     try:
         spec = load_spec(a.spec)
@@ -256,10 +244,10 @@ def main(argv=None) -> int:
     if problem:
         print(f"tools/sweep: {problem}", file=sys.stderr)
         return 2
-    plant = a.plant or str(paths.plant_path())
-    if not a.scheduler and not os.access(plant, os.X_OK):
-        print(f"tools/sweep: plant binary {plant} not found (build: cmake --preset release && "
-              f"cmake --build --preset release, or pass --plant)", file=sys.stderr)
+    plant = cli_options.plant_of(a)
+    problem = cli_options.shared_problem(a)
+    if problem:
+        print(f"tools/sweep: {problem}", file=sys.stderr)
         return 2
     rows = run_sweep(spec, a.out, scheduler=a.scheduler, workers=a.workers, plant=plant,
                      progress=not a.no_progress)
