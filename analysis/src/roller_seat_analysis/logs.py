@@ -26,7 +26,7 @@ import numpy as np
 __all__ = [
     "LogError", "PLANT_COLUMNS", "PlantLog", "sniff_format", "plant_csv_header", "iter_plant_csv",
     "read_plant_csv", "read_meta", "read_lcm_log", "iter_lcm_events", "iter_lcm_plant_state", "LcmLog", "load_lcm_types", "plant_columns_from_lcm",
-    "read_candump", "CanLog", "DEFAULT_DBC", "PROTOCOL_DIR", "LCM_PYTHON_DIR", "PLANT_STATE_CHANNEL",
+    "read_candump", "CanLog", "load_dbc", "bus_log_channel_counts", "DEFAULT_DBC", "PROTOCOL_DIR", "LCM_PYTHON_DIR", "PLANT_STATE_CHANNEL",
     "iter_csv_columns", "read_field_csv", "read_mdf", "ACC_LIMIT_MPS2", "MIN_FIELD_FS_HZ",
 ]
 
@@ -758,6 +758,75 @@ class _LineCounter(io.TextIOBase):
         self._fh.close()
 
 
+def load_dbc(dbc=None):
+    """The bus's cantools database.
+
+    Parameters
+    ----------
+    dbc : path-like or cantools Database, optional
+        Default: the project's ``seat_ecu.dbc`` (package data) together with every other ``*.dbc`` beside
+        it (the SIL harness frames); a Database is returned as it is.
+    """
+    import cantools
+
+    if dbc is not None and not isinstance(dbc, (str, os.PathLike)):
+        return dbc
+    dbc_path = Path(dbc) if dbc is not None else DEFAULT_DBC
+    if not dbc_path.is_file():
+        raise LogError(dbc_path, "DBC file not found")
+    extra = sorted(q for q in dbc_path.parent.glob("*.dbc") if q.name != dbc_path.name) if dbc is None else []
+    try:
+        db = cantools.database.load_file(str(dbc_path))
+        for q in extra:
+            db.add_dbc_file(str(q))
+    except Exception as e:  # noqa: BLE001 - cantools raises several parse error types
+        raise LogError(dbc_path, f"cannot load DBC: {e}") from None
+    return db
+
+
+def bus_log_channel_counts(path, dbc=None) -> dict:
+    """Events per channel of a bus log, ``{}`` when the file does not exist.
+
+    Parameters
+    ----------
+    path : path-like
+        An LCM eventlog (counted by channel name; read with ``lcm.EventLog``, up to the first torn or corrupt
+        event) or a candump ``-L`` log (counted by the frame's message name in the DBC, :func:`load_dbc`;
+        an identifier the DBC does not know by its hex value; up to the first line that is not a frame).
+    dbc : path-like or cantools Database, optional
+        For candump logs (see :func:`load_dbc`).
+    """
+    p = Path(path)
+    if not p.is_file():
+        return {}
+    counts: dict[str, int] = defaultdict(int)
+    with open(p, "rb") as fh:
+        head = fh.read(4)
+    if head == _LCM_SYNC:
+        import lcm
+
+        log = lcm.EventLog(str(p), "r")
+        try:
+            for ev in _quiet_events(log):
+                counts[ev.channel] += 1
+        except _LcmSaid:
+            pass
+        finally:
+            log.close()
+        return dict(counts)
+    import can
+
+    db = load_dbc(dbc)
+    names = {m.frame_id: m.name for m in db.messages}
+    with open(p, "r", encoding="utf-8", errors="replace") as fh:
+        try:
+            for msg in can.io.CanutilsLogReader(fh):
+                counts[names.get(msg.arbitration_id, f"{msg.arbitration_id:X}")] += 1
+        except (ValueError, IndexError):       # a torn last line of an interrupted recording
+            pass
+    return dict(counts)
+
+
 def read_candump(path, dbc=None) -> CanLog:
     """Read a candump ``-L`` log (python-can ``CanutilsLogReader``) and decode it with cantools.
 
@@ -770,22 +839,9 @@ def read_candump(path, dbc=None) -> CanLog:
         it (e.g. the SIL harness frames).
     """
     import can
-    import cantools
 
     p = _open_check(path)
-    if dbc is None or isinstance(dbc, (str, os.PathLike)):
-        dbc_path = Path(dbc) if dbc is not None else DEFAULT_DBC
-        if not dbc_path.is_file():
-            raise LogError(dbc_path, "DBC file not found")
-        extra = sorted(q for q in dbc_path.parent.glob("*.dbc") if q.name != dbc_path.name) if dbc is None else []
-        try:
-            db = cantools.database.load_file(str(dbc_path))
-            for q in extra:
-                db.add_dbc_file(str(q))
-        except Exception as e:  # noqa: BLE001 - cantools raises several parse error types
-            raise LogError(dbc_path, f"cannot load DBC: {e}") from None
-    else:
-        db = dbc
+    db = load_dbc(dbc)
     rows: dict[str, dict[str, list]] = {}
     unknown: dict[int, int] = defaultdict(int)
     n = 0
