@@ -2,71 +2,68 @@
 
 The writer edits a template (the checked-in ``firmware/config/seat_fuzzy.fcl``) instead of printing a new
 file from scratch, so the result keeps its format, comments, ranges and input terms: only the consequents
-of the 25 rules and (optionally) the output terms' points change. ``tools/fuzzygen`` validates the result.
+of the 25 rules and (optionally) the output terms' points change, at the spans the project's one FCL parser
+(:mod:`roller_seat_analysis.fcl`) reports. ``tools/fuzzygen`` validates the result.
 Term order (contract): inputs NB, NS, Z, PS, PB = 0..4; output S, MS, M, MB, B = 0..4; ``rule[ec][e]``.
 """
 from __future__ import annotations
 
 import math
-import re
 
-IN_TERMS = ("NB", "NS", "Z", "PS", "PB")
-OUT_TERMS = ("S", "MS", "M", "MB", "B")
+from roller_seat_analysis import fcl as fcl_lib
+from roller_seat_analysis.fcl import IN_TERMS, OUT_TERMS, OUTPUT, FclError
 
-_RULE = re.compile(r"(?P<head>RULE\s+\w+\s*:\s*IF\s+(?P<v1>\w+)\s+IS\s+(?P<t1>\w+)\s+AND\s+(?P<v2>\w+)\s+IS\s+"
-                   r"(?P<t2>\w+)\s+THEN\s+(?P<out>\w+)\s+IS\s+)(?P<cons>\w+)(?P<tail>\s*;)")
-_DEFUZZ = re.compile(r"DEFUZZIFY\s+(\w+)(.*?)END_DEFUZZIFY", re.S)
-_TERM = re.compile(r"(?P<head>TERM\s+(?P<name>\w+)\s*:=\s*)(?P<pts>(\(\s*[-+0-9.eE]+\s*,\s*[-+0-9.eE]+\s*\)\s*)+)"
-                   r"(?P<tail>;)")
-_PT = re.compile(r"\(\s*([-+0-9.eE]+)\s*,\s*([-+0-9.eE]+)\s*\)")
+__all__ = ["IN_TERMS", "OUT_TERMS", "FclError", "read_rules", "read_out_centres", "flat", "unflat", "write_variant"]
 
 
-class FclError(ValueError):
-    """The FCL text lacks what this module needs (names line and problem)."""
+def _rule_cells(f: fcl_lib.Fcl):
+    """(rule, index of e's term, index of ec's term) of every rule; FclError for an unknown term."""
+    for r in f.rules:
+        for v, t, ln in (("e", r.e, r.e_line), ("ec", r.ec, r.ec_line)):
+            if t not in IN_TERMS:
+                raise FclError(ln, f"rule {r.number}: unknown term '{t}' of {v}")
+        if r.out not in OUT_TERMS:
+            raise FclError(r.out_line, f"rule {r.number}: unknown term '{r.out}' of {OUTPUT}")
+        yield r, IN_TERMS.index(r.e), IN_TERMS.index(r.ec)
 
 
-def _line(text: str, pos: int) -> int:
-    return text.count("\n", 0, pos) + 1
-
-
-def _rule_matches(text: str):
-    for m in _RULE.finditer(text):
-        d = {m["v1"]: m["t1"], m["v2"]: m["t2"]}
-        if set(d) != {"e", "ec"}:
-            raise FclError(f"line {_line(text, m.start())}: rule must test e and ec, got {sorted(d)}")
-        yield m, IN_TERMS.index(d["e"]), IN_TERMS.index(d["ec"])
+def _table(f: fcl_lib.Fcl) -> list:
+    table = [[None] * 5 for _ in range(5)]
+    for r, ie, iec in _rule_cells(f):
+        if table[iec][ie] is not None:
+            raise FclError(r.line, f"duplicate rule for e={IN_TERMS[ie]} ec={IN_TERMS[iec]}")
+        table[iec][ie] = OUT_TERMS.index(r.out)
+    for iec in range(5):
+        for ie in range(5):
+            if table[iec][ie] is None:
+                raise FclError(f.rules_end_line or f.end_line, f"no rule for e={IN_TERMS[ie]} ec={IN_TERMS[iec]}")
+    return table
 
 
 def read_rules(text: str) -> list:
     """The 5x5 rule table ``rule[ec][e]`` (output term indices) of an FCL text."""
-    table = [[None] * 5 for _ in range(5)]
-    for m, ie, iec in _rule_matches(text):
-        if table[iec][ie] is not None:
-            raise FclError(f"line {_line(text, m.start())}: duplicate rule for e={IN_TERMS[ie]} ec={IN_TERMS[iec]}")
-        table[iec][ie] = OUT_TERMS.index(m["cons"])
-    for iec in range(5):
-        for ie in range(5):
-            if table[iec][ie] is None:
-                raise FclError(f"no rule for e={IN_TERMS[ie]} ec={IN_TERMS[iec]}")
-    return table
+    return _table(fcl_lib.parse(text))
+
+
+def _out_variable(f: fcl_lib.Fcl) -> fcl_lib.Variable:
+    if OUTPUT not in f.defuzzify:
+        raise FclError(f.end_line, f"no DEFUZZIFY block for {OUTPUT}")
+    return f.defuzzify[OUTPUT]
 
 
 def read_out_centres(text: str) -> list:
     """The 5 output term centres (N*s/m): the x where each output triangle's membership is 1."""
-    m = _DEFUZZ.search(text)
-    if not m:
-        raise FclError("no DEFUZZIFY block")
+    v = _out_variable(fcl_lib.parse(text))
     centres = {}
-    for t in _TERM.finditer(m.group(2)):
-        pts = [(float(x), float(y)) for x, y in _PT.findall(t["pts"])]
-        top = [x for x, y in pts if y == 1.0]
+    for t in v.terms:
+        top = [x for x, y in t.points if y == 1.0]
         if len(top) != 1:
-            raise FclError(f"output term {t['name']}: expected one point with membership 1")
-        centres[t["name"]] = top[0]
-    try:
-        return [centres[n] for n in OUT_TERMS]
-    except KeyError as e:
-        raise FclError(f"output term {e.args[0]} missing") from None
+            raise FclError(t.line, f"output term {t.name}: expected one point with membership 1")
+        centres[t.name] = top[0]
+    missing = [n for n in OUT_TERMS if n not in centres]
+    if missing:
+        raise FclError(v.line, f"output term {missing[0]} missing")
+    return [centres[n] for n in OUT_TERMS]
 
 
 def flat(table) -> list:
@@ -102,16 +99,9 @@ def write_variant(template: str, rules, out_centres=None, note: str = "") -> str
         A comment put at the top (what produced the file).
     """
     table = unflat(rules)
-    out = []
-    last = 0
-    for m, ie, iec in _rule_matches(template):
-        out.append(template[last:m.start("cons")])
-        out.append(OUT_TERMS[table[iec][ie]])
-        last = m.end("cons")
-    out.append(template[last:])
-    text = "".join(out)
-    if read_rules(text) != table:  # every (e, ec) pair present exactly once
-        raise FclError("template rule block incomplete")
+    f = fcl_lib.parse(template)
+    _table(f)  # every (e, ec) pair present exactly once
+    edits = [(r.out_span, OUT_TERMS[table[iec][ie]]) for r, ie, iec in _rule_cells(f)]
     if out_centres is not None:
         c = [float(v) for v in out_centres]
         if len(c) != 5 or any(b <= a for a, b in zip(c, c[1:])):
@@ -119,20 +109,18 @@ def write_variant(template: str, rules, out_centres=None, note: str = "") -> str
         pts = {0: [(c[0], 1), (c[1], 0)], 4: [(c[3], 0), (c[4], 1)]}
         for k in (1, 2, 3):
             pts[k] = [(c[k - 1], 0), (c[k], 1), (c[k + 1], 0)]
-        m = _DEFUZZ.search(text)
-        body = m.group(2)
-
-        def repl(t):
-            k = OUT_TERMS.index(t["name"])
-            return t["head"] + " ".join(f"({_fmt(x)}, {y})" for x, y in pts[k]) + t["tail"]
-
-        new_body = _TERM.sub(repl, body)
-        new_body = re.sub(r"RANGE\s*:=\s*\(\s*[-+0-9.eE]+\s*\.\.\s*[-+0-9.eE]+\s*\)",
-                          f"RANGE := ({_fmt(c[0])} .. {_fmt(c[4])})", new_body)
+        v = _out_variable(f)
+        for t in v.terms:
+            if t.name in OUT_TERMS:
+                edits.append((t.span, " ".join(f"({_fmt(x)}, {y})" for x, y in pts[OUT_TERMS.index(t.name)])))
+        if v.range is not None:
+            edits.append((v.range_span, f"({_fmt(c[0])} .. {_fmt(c[4])})"))
         # DEFAULT must lie in the new RANGE on the 1/16 N*s/m grid (tools/fuzzygen): the midpoint, as the firmware's
-        new_body = re.sub(r"DEFAULT\s*:=\s*[-+0-9.eE]+\s*;",
-                          f"DEFAULT := {_fmt(math.floor((c[0] + c[4]) * 8) / 16)};", new_body)
-        text = text[:m.start(2)] + new_body + text[m.end(2):]
+        if f.default is not None:
+            edits.append((f.default_span, _fmt(math.floor((c[0] + c[4]) * 8) / 16)))
+    text = template
+    for (lo, hi), new in sorted(edits, reverse=True):
+        text = text[:lo] + new + text[hi:]
     if note:
         text = "(* " + note.replace("*)", "* )") + " *)\n" + text
     return text

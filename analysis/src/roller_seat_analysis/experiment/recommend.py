@@ -20,13 +20,11 @@ against ``ps`` is computed per seed (same roads), and the spread of those per-se
 from __future__ import annotations
 
 import html
-import importlib.machinery
-import importlib.util
 import math
 import statistics
-import sys
 from pathlib import Path
 
+from roller_seat_analysis import fcl as fcl_lib
 from roller_seat_analysis.constants import PAPER
 from roller_seat_analysis.experiment import paths
 from roller_seat_analysis.experiment.spec import Spec, make_run
@@ -52,24 +50,9 @@ def grid_points(quick: bool) -> list:
     return list(dict.fromkeys(pts))
 
 
-def _fuzzygen():
-    """tools/fuzzygen as a module (its FCL parser), loaded once."""
-    name = "roller_seat_analysis.experiment._fuzzygen"
-    if name not in sys.modules:
-        loader = importlib.machinery.SourceFileLoader(name, str(paths.fuzzygen_path()))
-        mod = importlib.util.module_from_spec(importlib.util.spec_from_loader(name, loader))
-        sys.modules[name] = mod  # dataclasses look their module up while the file executes
-        try:
-            loader.exec_module(mod)
-        except BaseException:
-            del sys.modules[name]
-            raise
-    return sys.modules[name]
-
-
 def fcl_sets(fcl_path: Path) -> dict:
     """The plant ``--set`` keys that make ``--controller float`` run the spec of an FCL (parsed by tools/fuzzygen)."""
-    spec = _fuzzygen().load(Path(fcl_path))
+    spec = fcl_lib.load(Path(fcl_path))
     return {"fuzzy.rules": [int(v) for row in spec.rule for v in row],
             "fuzzy.e_centres": [float(x) for x in spec.centres["e"]],
             "fuzzy.ec_centres": [float(x) for x in spec.centres["ec"]],
