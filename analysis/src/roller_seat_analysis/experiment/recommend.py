@@ -20,13 +20,12 @@ against ``ps`` is computed per seed (same roads), and the spread of those per-se
 from __future__ import annotations
 
 import html
-import importlib.machinery
-import importlib.util
 import math
 import statistics
-import sys
 from pathlib import Path
 
+from roller_seat_analysis import fcl as fcl_lib
+from roller_seat_analysis.constants import PAPER
 from roller_seat_analysis.experiment import paths
 from roller_seat_analysis.experiment.spec import Spec, make_run
 
@@ -51,24 +50,9 @@ def grid_points(quick: bool) -> list:
     return list(dict.fromkeys(pts))
 
 
-def _fuzzygen():
-    """tools/fuzzygen as a module (its FCL parser), loaded once."""
-    name = "roller_seat_analysis.experiment._fuzzygen"
-    if name not in sys.modules:
-        loader = importlib.machinery.SourceFileLoader(name, str(paths.fuzzygen_path()))
-        mod = importlib.util.module_from_spec(importlib.util.spec_from_loader(name, loader))
-        sys.modules[name] = mod  # dataclasses look their module up while the file executes
-        try:
-            loader.exec_module(mod)
-        except BaseException:
-            del sys.modules[name]
-            raise
-    return sys.modules[name]
-
-
 def fcl_sets(fcl_path: Path) -> dict:
     """The plant ``--set`` keys that make ``--controller float`` run the spec of an FCL (parsed by tools/fuzzygen)."""
-    spec = _fuzzygen().load(Path(fcl_path))
+    spec = fcl_lib.load(Path(fcl_path))
     return {"fuzzy.rules": [int(v) for row in spec.rule for v in row],
             "fuzzy.e_centres": [float(x) for x in spec.centres["e"]],
             "fuzzy.ec_centres": [float(x) for x in spec.centres["ec"]],
@@ -164,7 +148,6 @@ def paper_point(rows: list, index: list, cands: list) -> list:
     """Each candidate at the paper's operating point (85 kg, 1.67 m/s) of the calibrated profile, next to the
     paper: mean over the seeds of a_w (m/s^2), the 0.5-4 Hz seat-PSD peak ((m/s^2)^2/Hz) and its frequency (Hz),
     the a_w reduction against ``ps`` (%), and the paper's Tab. 7 PSD peak and a_w reduction of that seat."""
-    from roller_seat_analysis.experiment.report import PAPER  # (report imports this module)
 
     pt = (PAPER_MASS_KG, PAPER_SPEED_MPS)
     vals = {}
@@ -191,7 +174,7 @@ def _paper_point_md(pp: list) -> list:
         return "-" if v is None else f"{v:{fmt}}"
 
     L = ["| seat | controller | a_w (m/s²) | a_w reduction vs ps | paper's reduction vs ps | PSD peak ((m/s²)²/Hz) "
-         "| at (Hz) | paper PSD peak (at 3.698 Hz) |", "|---|---|---|---|---|---|---|---|"]
+         f"| at (Hz) | paper PSD peak (at {PAPER['psd_peak_hz']:g} Hz) |", "|---|---|---|---|---|---|---|---|"]
     for e in pp:  # reductions as everywhere in the reports: 100 (ps - x) / ps, positive = lower than ps
         L.append(f"| {e['seat']} | {e['table']} | {f(e['a_w_mps2'], '.3f')} | "
                  f"{'-' if e['a_w_reduction_pct'] is None else _signed(e['a_w_reduction_pct']) + ' %'} | "
