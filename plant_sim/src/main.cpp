@@ -3,8 +3,8 @@
 // roller_plant --seat {ps,sas,ps_qzss,sas_qzss} [--controller {float,firmware}] [--profile {paper,calibrated}]
 //   [--config FILE.toml]
 //   [--duration S] [--seed N] [--speed MPS] [--driver-mass KG] [--road {A..H,paper}] [--drum-freq HZ]
-//   [--set key=value]... --out FILE.csv|- [--progress]
-// Exit: 0 ok, 2 bad input (nothing written), 3 divergence (<out stem>.partial.csv kept), 1 other error,
+//   [--set key=value]... --out FILE.csv|FILE.npy|- [--progress]
+// Exit: 0 ok, 2 bad input (nothing written), 3 divergence (<out stem>.partial.{csv,npy} kept), 1 other error,
 // 130 interrupted (nothing written).
 #include <sys/stat.h>
 #include <unistd.h>
@@ -90,6 +90,80 @@ class CsvWriter {
   bool ok_ = true;
 };
 
+/// NumPy .npy (format version 1.0) writer for a 1-D structured array of little-endian float64 fields:
+/// the header (magic, version, length, the dict with 'descr', 'fortran_order', 'shape') is written with room
+/// for the largest row count and patched with the actual count at close(); rows are the doubles' bytes
+/// as they are in memory (the host must be little-endian). Needs a seekable regular file.
+class NpyWriter {
+ public:
+  NpyWriter(std::FILE *f, std::vector<std::string> fields) : f_(f), fields_(std::move(fields)), buf_(kCap) {
+    const std::string h = header(0);
+    ok_ = std::fwrite(h.data(), 1, h.size(), f_) == h.size();
+  }
+  /// Room for one row: a pointer to fields().size() doubles; then commit_row().
+  double *row_begin() {
+    if (n_ + fields_.size() > kCap) flush();
+    return buf_.data() + n_;
+  }
+  void commit_row() {
+    n_ += fields_.size();
+    ++rows_;
+  }
+  bool flush() {
+    const bool ok = ok_ && std::fwrite(buf_.data(), sizeof(double), n_, f_) == n_;
+    n_ = 0;
+    ok_ = ok;
+    return ok;
+  }
+  /// Flushes the rows and writes the final header (the row count) over the provisional one.
+  bool finish() {
+    if (!flush()) return false;
+    const std::string h = header(rows_);
+    ok_ = std::fseek(f_, 0, SEEK_SET) == 0 && std::fwrite(h.data(), 1, h.size(), f_) == h.size() &&
+          std::fseek(f_, 0, SEEK_END) == 0;
+    return ok_;
+  }
+
+ private:
+  /// The complete header for `rows` rows; its length does not depend on `rows` (padded for 20 digits), a
+  /// multiple of 64 bytes as numpy writes it.
+  std::string header(uint64_t rows) const {
+    std::string d = "{'descr': [";
+    for (size_t i = 0; i < fields_.size(); ++i) d += (i ? ", ('" : "('") + fields_[i] + "', '<f8')";
+    d += "], 'fortran_order': False, 'shape': (";
+    const std::string n = std::to_string(rows);
+    d += n + ",), }" + std::string(20 - n.size(), ' ');
+    const size_t total = (10 + d.size() + 1 + 63) / 64 * 64;
+    d.append(total - 10 - d.size() - 1, ' ');
+    d += '\n';
+    const size_t len = d.size();
+    std::string h("\x93NUMPY\x01\x00", 8);
+    h += static_cast<char>(len & 0xFF);
+    h += static_cast<char>(len >> 8);
+    return h + d;
+  }
+  static constexpr size_t kCap = 1 << 17;  ///< doubles (1 MiB)
+  std::FILE *f_;
+  std::vector<std::string> fields_;
+  std::vector<double> buf_;
+  size_t n_ = 0;
+  uint64_t rows_ = 0;
+  bool ok_ = true;
+};
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the .npy writer stores the host's doubles as '<f8'");
+
+/// True when `path` ends in ".npy" (the binary output).
+bool is_npy(const std::string &path) { return path.size() > 4 && path.compare(path.size() - 4, 4, ".npy") == 0; }
+
+/// The output's name without its ".csv" / ".npy" extension (for the .partial file of a diverged run).
+std::string out_stem(const std::string &out) {
+  if (out.size() > 4 && (out.compare(out.size() - 4, 4, ".csv") == 0 || is_npy(out))) return out.substr(0, out.size() - 4);
+  return out;
+}
+
+/// The file a diverged run keeps its rows in: <stem>.partial.csv or <stem>.partial.npy.
+std::string partial_name(const std::string &out) { return out_stem(out) + (is_npy(out) ? ".partial.npy" : ".partial.csv"); }
+
 std::string json_escape(const std::string &s) {
   std::string o;
   for (char c : s) {
@@ -107,8 +181,12 @@ const char *kExitCodes =
     "Exit status: 0 ok; 2 bad input (one line naming the option, file:line or key and the allowed range;\n"
     "nothing written); 3 divergence (the rows so far in <out stem>.partial.csv + .meta.json); 1 other\n"
     "error (write error, failed controller); 130 interrupted (SIGINT/SIGTERM; nothing written).\n"
-    "--out FILE writes FILE and FILE.meta.json through temporary names renamed into place (CSV first);\n"
-    "--out - writes the CSV to stdout (no side file). FILE must be a regular file or not exist yet.";
+    "--out FILE writes FILE and FILE.meta.json through temporary names renamed into place (FILE first);\n"
+    "--out - writes the CSV to stdout (no side file). FILE must be a regular file or not exist yet.\n"
+    "--out FILE.npy writes a NumPy .npy file (format 1.0) instead of CSV: a 1-D structured array, one\n"
+    "little-endian float64 field per CSV column (same names, same doubles bit for bit; numpy.load reads\n"
+    "it); a regular file only (its header is completed at the end), never stdout; divergence keeps\n"
+    "<out stem>.partial.npy. Any other name writes CSV.";
 
 /// What kind of file system object `path` is, if it exists and is not a regular file ("" otherwise).
 std::string not_regular(const std::string &path) {
@@ -123,15 +201,17 @@ std::string not_regular(const std::string &path) {
 
 /// One line when --out cannot name the regular files this run would create or replace ("" if it can).
 std::string check_out_path(const std::string &out) {
-  if (out.empty()) return "--out '': expected a file name (FILE.csv) or - for stdout";
-  if (out.back() == '/') return "--out '" + out + "': names a directory, expected a file name (FILE.csv) or -";
-  const std::string stem = out.size() > 4 && out.compare(out.size() - 4, 4, ".csv") == 0 ? out.substr(0, out.size() - 4)
-                                                                                        : out;
-  for (const std::string &p : {out, out + ".meta.json", stem + ".partial.csv", stem + ".partial.csv.meta.json"}) {
+  if (out.empty()) return "--out '': expected a file name (FILE.csv, FILE.npy) or - for CSV on stdout";
+  if (out.back() == '/')
+    return "--out '" + out + "': names a directory, expected a file name (FILE.csv, FILE.npy) or -";
+  const std::string partial = partial_name(out);
+  for (const std::string &p : {out, out + ".meta.json", partial, partial + ".meta.json"}) {
     const std::string what = not_regular(p);
     if (!what.empty())
       return "--out '" + out + "': '" + p + "' is " + what +
-             "; only regular files are written (use - for stdout)";
+             (is_npy(out) ? "; a .npy output must be a regular file (its header is completed at the end); use "
+                            "- for CSV on stdout"
+                          : "; only regular files are written (use - for stdout)");
   }
   return "";
 }
@@ -168,7 +248,8 @@ int main(int argc, char **argv) {
   auto *o_road = app.add_option("--road", road_s, "road class A..H or paper (road.class)");
   auto *o_freq = app.add_option("--drum-freq", drum_freq, "exciter frequency, Hz (exciter.freq_Hz)");
   app.add_option("--set", sets, "override any parameter: section.key=value (repeatable)");
-  app.add_option("--out", out_path, "output CSV (1 kHz), side file <out>.meta.json; - = CSV on stdout")->required();
+  app.add_option("--out", out_path, "output file (1 kHz rows), side file <out>.meta.json: FILE.npy = NumPy .npy (structured array, float64 "
+                 "fields named as the CSV columns), any other name CSV; - = CSV on stdout")->required();
   app.footer(kExitCodes);
   app.add_flag("--progress", progress_flag, "progress bar on stderr (default when stderr is a TTY)");
   bool check_only = false;
@@ -286,10 +367,18 @@ int main(int argc, char **argv) {
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  const bool npy = !to_stdout && is_npy(out_path);
   CsvWriter w(f);
-  w.str("t_s,seat_acc_mps2,cab_floor_acc_mps2,seat_defl_m,seat_rate_mps,c_semi_Nspm,drum_contact_force_N,"
-        "road_left_m,road_right_m");
-  w.eol();
+  std::unique_ptr<NpyWriter> nw;
+  if (npy) {
+    nw = std::make_unique<NpyWriter>(f, std::vector<std::string>{"t_s", "seat_acc_mps2", "cab_floor_acc_mps2",
+                                                                 "seat_defl_m", "seat_rate_mps", "c_semi_Nspm",
+                                                                 "drum_contact_force_N", "road_left_m", "road_right_m"});
+  } else {
+    w.str("t_s,seat_acc_mps2,cab_floor_acc_mps2,seat_defl_m,seat_rate_mps,c_semi_Nspm,drum_contact_force_N,"
+          "road_left_m,road_right_m");
+    w.eol();
+  }
   const bool show = progress_flag || isatty(2);
   int last_pct = -1;
   const auto t_wall0 = std::chrono::steady_clock::now();
@@ -311,6 +400,20 @@ int main(int argc, char **argv) {
         *sim, ctrl.get(), P.sim.duration_s,
         [&](double t, const plant::Outputs &o) {
           if (g_stop) throw std::runtime_error("interrupted");
+          if (npy) {
+            double *d = nw->row_begin();
+            d[0] = t;
+            d[1] = o.seat_acc_mps2;
+            d[2] = o.cab_floor_acc_mps2;
+            d[3] = o.seat_defl_m;
+            d[4] = o.seat_rate_mps;
+            d[5] = o.c_semi_Nspm;
+            d[6] = o.drum_contact_force_N;
+            d[7] = o.road_left_m;
+            d[8] = o.road_right_m;
+            nw->commit_row();
+            return;
+          }
           // one row: 9 numbers (each at most 24 characters, 48 bytes of scratch room) and their separators
           char *p = w.row_begin();
           p = plant::format_g17(p, t); *p++ = ',';
@@ -344,7 +447,7 @@ int main(int argc, char **argv) {
     return 1;
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_wall0).count();
-  const bool wrote = w.flush();
+  const bool wrote = npy ? nw->finish() : w.flush();
   if ((to_stdout ? std::fflush(f) : std::fclose(f)) != 0 || !wrote) {
     if (!to_stdout) std::remove(g_tmp_csv.c_str());
     std::cerr << "roller_plant: write error on '" << (to_stdout ? std::string("stdout") : out_path) << "'\n";
@@ -385,10 +488,7 @@ int main(int argc, char **argv) {
 
   std::string final_csv = out_path;
   if (!res.ok) {
-    const std::string stem =
-        out_path.size() > 4 && out_path.compare(out_path.size() - 4, 4, ".csv") == 0 ? out_path.substr(0, out_path.size() - 4)
-                                                                                  : out_path;
-    final_csv = stem + ".partial.csv";
+    final_csv = partial_name(out_path);
   }
   // Both files complete under temporary names; the CSV goes into place first, so a meta file never
   // describes a CSV that is not there (checked above: both targets are regular files or absent).

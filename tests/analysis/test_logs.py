@@ -405,3 +405,58 @@ def test_real_sil_lcm_excerpt():
     # this recording lost 40 plant-state messages after seq 117 (UDP multicast under load)
     with pytest.raises(LogError, match=r"sample 118: seq jumps 117 -> 158: 40 sample\(s\) missing"):
         list(logs.iter_lcm_plant_state(p))
+
+
+# ----------------------------------------------------------------------------------------------- plant .npy
+def _plant_npy(path, t, seat, names=PLANT_COLUMNS, dtype="<f8"):
+    """A plant-style .npy written by numpy itself (the reference writer): one field per column."""
+    z = np.zeros_like(t)
+    m = np.column_stack([t, seat, seat, z, z, z + 400.0, z + 1e5, z, z])
+    arr = np.zeros(len(t), dtype=[(c, dtype) for c in names])
+    for i, c in enumerate(names):
+        arr[c] = m[:, i]
+    np.save(path, arr)
+    return path
+
+
+def test_read_npy_same_as_csv(tmp_path, write_csv):
+    t = np.arange(3000) / 1000.0
+    seat = np.sin(7 * t)   # values that need all 17 digits
+    pc = write_csv(tmp_path / "a.csv", t, seat, comments=(), fmt="%.17g")
+    pn = _plant_npy(tmp_path / "a.npy", t, seat)
+    (tmp_path / "a.npy.meta.json").write_text('{"seat": "ps"}')
+    assert logs.sniff_format(pn) == "plant_npy"
+    a, b = logs.read_plant_csv(pc), logs.read_plant_csv(pn)
+    assert set(a) == set(b) == set(PLANT_COLUMNS) and a.fs_hz == b.fs_hz
+    for c in PLANT_COLUMNS:
+        assert np.array_equal(a[c], b[c]), c
+    assert b.meta == {"seat": "ps"}
+    assert not b["seat_acc_mps2"].flags.owndata       # a view of the memory-mapped record, not a copy
+    (fs, chunk), = list(logs.iter_plant_csv(pn, ["seat_acc_mps2"]))
+    assert set(chunk) == {"t_s", "seat_acc_mps2"} and fs == a.fs_hz
+
+
+def test_npy_bad_inputs(tmp_path):
+    t = np.arange(100) / 1000.0
+    cases = []
+    p = tmp_path / "two_d.npy"
+    np.save(p, np.zeros((10, 9)))
+    cases.append((p, "expected a 1-D structured array"))
+    cases.append((_plant_npy(tmp_path / "miss.npy", t, t, names=PLANT_COLUMNS[:-1]), "missing field(s) road_right_m"))
+    cases.append((_plant_npy(tmp_path / "f4.npy", t, t, dtype="<f4"), "are not float64"))
+    good = _plant_npy(tmp_path / "good.npy", t, t).read_bytes()
+    p = tmp_path / "trunc.npy"
+    p.write_bytes(good[:-80])
+    cases.append((p, "not a readable .npy file"))
+    arr = np.load(tmp_path / "good.npy")
+    arr["seat_acc_mps2"][42] = np.nan
+    p = tmp_path / "nan.npy"
+    np.save(p, arr)
+    cases.append((p, "row 42: column seat_acc_mps2 is nan"))
+    arr = np.load(tmp_path / "good.npy")
+    arr["t_s"][5] = arr["t_s"][4]
+    p = tmp_path / "time.npy"
+    np.save(p, arr)
+    cases.append((p, "row 5: time t_s=0.004 does not increase"))
+    for path, word in cases:
+        assert word in str(_err(path)), path

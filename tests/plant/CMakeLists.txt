@@ -39,6 +39,11 @@ if(TARGET roller_plant)
                    ${CMAKE_CURRENT_SOURCE_DIR}/ctest_integrator_accuracy.py -k n3_cases)
   set_tests_properties(Plant.IntegratorN3Cases PROPERTIES
     ENVIRONMENT "SEAT_PLANT=$<TARGET_FILE:roller_plant>" TIMEOUT 300 LABELS plant)
+  # The .npy output against the CSV of the same run, bit for bit (ctest_npy_output.py).
+  add_test(NAME Plant.NpyOutput
+           COMMAND ${SEAT_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/ctest_npy_output.py)
+  set_tests_properties(Plant.NpyOutput PROPERTIES
+    ENVIRONMENT "SEAT_PLANT=$<TARGET_FILE:roller_plant>" TIMEOUT 300 LABELS plant)
   if(NOT SEAT_SANITIZE)
     add_test(NAME Plant.IntegratorPaperPoint
              COMMAND ${SEAT_PYTHON} -m pytest -q -s -p no:cacheprovider

@@ -7,6 +7,9 @@ there is one) and the problem; the CLI prints it as one line and exits 2.
 Plant CSV (contract with the plant, ``plant_sim/``): a header row with at least the columns
 :data:`PLANT_COLUMNS`, 1 kHz, optional ``#`` comment lines before the header, optional side file
 ``<out>.meta.json``.  Large files are read in chunks with ``pyarrow.csv.open_csv`` (bounded memory).
+Plant ``.npy`` (``roller_plant --out FILE.npy``): a NumPy 1-D structured array with one float64 field per
+CSV column, same names and values; read with ``numpy.load`` memory-mapped, each column a view (no copy).
+:func:`read_plant_csv` and :func:`iter_plant_csv` read both, recognised by content (the ``.npy`` magic).
 Field logs (:func:`iter_csv_columns`, :func:`read_field_csv`, :func:`read_mdf`): time in s, accelerations in
 m/s^2, the columns/channels named by the caller; the result's ``meta["channels"]`` says which were used.
 """
@@ -56,6 +59,7 @@ DT_REL_TOL = 0.01
 _BLOCK_BYTES = 1 << 20
 
 _LCM_SYNC = b"\xed\xa1\xda\x01"
+_NPY_MAGIC = b"\x93NUMPY"       # NumPy .npy file (the plant's binary output)
 _MDF_ID = b"MDF     "          # ASAM MDF file identification block (MDF 3 and 4)
 
 
@@ -80,8 +84,8 @@ def _open_check(path) -> Path:
 
 
 def sniff_format(path) -> str:
-    """Guess a log's format from its content: ``"lcm"``, ``"mdf"`` (ASAM MDF), ``"candump"`` or ``"plant_csv"``
-    (any CSV with a header row)."""
+    """Guess a log's format from its content: ``"lcm"``, ``"mdf"`` (ASAM MDF), ``"plant_npy"`` (NumPy .npy),
+    ``"candump"`` or ``"plant_csv"`` (any CSV with a header row)."""
     p = _open_check(path)
     with open(p, "rb") as fh:
         head = fh.read(4096)
@@ -91,9 +95,11 @@ def sniff_format(path) -> str:
         return "lcm"
     if head.startswith(_MDF_ID):
         return "mdf"
+    if head.startswith(_NPY_MAGIC):
+        return "plant_npy"
     if b"\0" in head:
-        raise LogError(p, "binary data that is neither an LCM eventlog (sync word 0xEDA1DA01) nor ASAM MDF "
-                          "('MDF     ' at the start); text logs: CSV or candump -L")
+        raise LogError(p, "binary data that is neither an LCM eventlog (sync word 0xEDA1DA01), ASAM MDF "
+                          "('MDF     ' at the start) nor NumPy .npy; text logs: CSV or candump -L")
     first = next((ln for ln in head.splitlines() if ln.strip()), b"")
     if first.lstrip().startswith(b"("):
         return "candump"
@@ -175,6 +181,11 @@ def iter_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL,
         fewer than 2 data rows — naming the file and line.
     """
     p = _open_check(path)
+    if _is_npy(p):
+        arr = _load_plant_npy(p)
+        want = list(dict.fromkeys(["t_s", *(columns or PLANT_COLUMNS)]))
+        yield from _validated_npy(p, arr, want, rel_tol)
+        return
     names, header_line, _ = plant_csv_header(p)
     missing = [c for c in PLANT_COLUMNS if c not in names]
     if missing:
@@ -182,6 +193,43 @@ def iter_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL,
                           f"for other CSVs name the columns with --time-col/--acc-col)", header_line)
     want = list(dict.fromkeys(["t_s", *(columns or PLANT_COLUMNS)]))
     yield from _iter_csv(p, names, header_line, want, rel_tol, block_bytes)
+
+
+def _is_npy(p: Path) -> bool:
+    with open(p, "rb") as fh:
+        return fh.read(len(_NPY_MAGIC)) == _NPY_MAGIC
+
+
+def _load_plant_npy(p: Path) -> np.ndarray:
+    """The plant's ``.npy`` record, memory-mapped read-only: a 1-D structured array whose fields include
+    :data:`PLANT_COLUMNS`, each float64."""
+    try:
+        arr = np.load(p, mmap_mode="r", allow_pickle=False)
+    except (ValueError, OSError, EOFError) as e:
+        raise LogError(p, f"not a readable .npy file ({str(e).splitlines()[0] if str(e) else type(e).__name__})") \
+            from None
+    if arr.ndim != 1 or arr.dtype.names is None:
+        raise LogError(p, f".npy holds a {arr.ndim}-D array of {arr.dtype}; expected a 1-D structured array "
+                          f"with the fields {','.join(PLANT_COLUMNS)}")
+    missing = [c for c in PLANT_COLUMNS if c not in arr.dtype.names]
+    if missing:
+        raise LogError(p, f"missing field(s) {', '.join(missing)} (required: {','.join(PLANT_COLUMNS)})")
+    bad = [c for c in arr.dtype.names if arr.dtype[c].kind != "f" or arr.dtype[c].itemsize != 8]
+    if bad:
+        raise LogError(p, f"field(s) {', '.join(bad)} are not float64 ({', '.join(str(arr.dtype[c]) for c in bad)})")
+    return arr
+
+
+def _validated_npy(p, arr, want, rel_tol):
+    """The columns `want` of a plant .npy array (views, no copy), validated like a CSV (rows 0-based)."""
+    missing = [c for c in want if c not in arr.dtype.names]
+    if missing:
+        raise LogError(p, f"no field(s) {', '.join(missing)} (fields: {', '.join(arr.dtype.names)})")
+    chunk = {c: arr[c] for c in want}
+    try:
+        yield from _validate_stream(p, [chunk], want, rel_tol, lambda i: (None, f"row {i}: "))
+    except _TooFew as e:
+        raise LogError(p, "no data rows" if e.n == 0 else f"{e.n} data row; at least 2 are needed") from None
 
 
 def iter_csv_columns(path, time_col: str, acc_col: str, floor_col: str | None = None,
@@ -357,14 +405,21 @@ def read_meta(path) -> dict:
 
 
 def read_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL) -> PlantLog:
-    """Read and validate a whole plant CSV.
+    """Read and validate a whole plant log: the CSV or the ``.npy`` record (``roller_plant --out FILE.npy``).
 
     Returns
     -------
     PlantLog
         dict ``column -> float64 array`` (the columns :data:`PLANT_COLUMNS` by default), with attributes
-        ``fs_hz`` (nominal sample rate, Hz), ``path`` and ``meta`` (side file / comment lines).
+        ``fs_hz`` (nominal sample rate, Hz), ``path`` and ``meta`` (side file / comment lines).  From a
+        ``.npy`` the arrays are read-only views of the memory-mapped file (no copy).
     """
+    if _is_npy(_open_check(path)):
+        (fs, chunk), = list(iter_plant_csv(path, columns, rel_tol))
+        out = PlantLog(chunk)
+        out.fs_hz, out.path = fs, str(path)
+        out.meta = read_meta(path)
+        return out
     parts = defaultdict(list)
     fs = math.nan
     for fs, chunk in iter_plant_csv(path, columns, rel_tol):

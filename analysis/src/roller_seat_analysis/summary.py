@@ -310,9 +310,10 @@ def summarize(path, weighting: str = "Wk", resolution_hz: float = 0.1, hours: fl
         log = logs.read_mdf(path, acc_col, floor_col)
         return summarize_columns(log, log.fs_hz, path, label or Path(path).stem,
                                  source=_source_text("MDF", log.meta["channels"]), **field_kw)
-    if fmt == "lcm" and (time_col or acc_col or floor_col):
-        raise logs.LogError(path, "--time-col/--acc-col/--floor-col apply to CSV and MDF logs; an LCM log is "
-                                  f"read from its {logs.PLANT_STATE_CHANNEL} channel")
+    if fmt in ("lcm", "plant_npy") and (time_col or acc_col or floor_col):
+        raise logs.LogError(path, "--time-col/--acc-col/--floor-col apply to CSV and MDF logs; " +
+                                  (f"an LCM log is read from its {logs.PLANT_STATE_CHANNEL} channel" if fmt == "lcm"
+                                   else "a plant .npy is read by its field names"))
     if fmt == "plant_csv" and (time_col or acc_col or floor_col):
         if not (time_col and acc_col):
             raise logs.LogError(path, "a CSV with named columns needs both --time-col and --acc-col")
@@ -321,7 +322,8 @@ def summarize(path, weighting: str = "Wk", resolution_hz: float = 0.1, hours: fl
                                  source=_source_text("CSV", log.meta["channels"]), **field_kw)
     cols = ("t_s", "seat_acc_mps2", "cab_floor_acc_mps2")
     stream = logs.iter_lcm_plant_state(path, cols) if fmt == "lcm" else logs.iter_plant_csv(path, cols)
-    source = (f"LCM channel {logs.PLANT_STATE_CHANNEL}: " if fmt == "lcm" else "plant CSV: ") + ", ".join(cols)
+    source = {"lcm": f"LCM channel {logs.PLANT_STATE_CHANNEL}: ", "plant_npy": "plant .npy: "}.get(
+        fmt, "plant CSV: ") + ", ".join(cols)
 
     def run():
         s = None
