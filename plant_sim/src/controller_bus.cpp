@@ -13,8 +13,8 @@
 //  * --realtime: the plant is paced to the wall clock (clock_nanosleep TIMER_ABSTIME per 1 ms step) and the
 //    ECU runs its own 1 kHz timer; the newest command received before the step is applied.
 //  * --inject SPEC: deterministic fault injection in both directions (firmware/port/host/sil_fault.h).
-//  * LCM only: the plant state (the CSV's columns) is published every step on SEAT_PLANT_STATE
-//    (firmware/protocol/seat_plant.lcm) for lcm-logger.
+//  * LCM only: the plant state (the record's columns, plant_sim/plant_record.toml) is published every step on
+//    SEAT_PLANT_STATE (firmware/protocol/seat_plant.lcm, generated from it) for lcm-logger.
 // Statistics (misses, late answers, rejected commands, round-trip percentiles, what the injectors did) go
 // into the meta file's controller_meta.
 #include <cstdlib>
@@ -83,17 +83,12 @@ class BusController : public plant::Controller {
 
   void on_outputs(double t_s, const plant::Outputs &o) override {
     if (!is_lcm_ || !link_) return;
+    // the record's columns by name (generated: plant_record.h), and nothing else but the sequence number
+    static_assert(sizeof(seat_lcm_plant_state) == sizeof(int64_t) + plant::kRecordColumns * sizeof(double),
+                  "seat_lcm_plant_state = seq + the record's columns (both from plant_sim/plant_record.toml)");
     seat_lcm_plant_state m{};
     m.seq = k_;
-    m.t_s = t_s;
-    m.seat_acc_mps2 = o.seat_acc_mps2;
-    m.cab_floor_acc_mps2 = o.cab_floor_acc_mps2;
-    m.seat_defl_m = o.seat_defl_m;
-    m.seat_rate_mps = o.seat_rate_mps;
-    m.c_semi_Nspm = o.c_semi_Nspm;
-    m.drum_contact_force_N = o.drum_contact_force_N;
-    m.road_left_m = o.road_left_m;
-    m.road_right_m = o.road_right_m;
+    plant::record_to_members(t_s, o, &m);
     unsigned char buf[256];
     const int n = seat_lcm_plant_state_encode(buf, 0, static_cast<int>(sizeof buf), &m);
     if (n <= 0 ||

@@ -1,8 +1,9 @@
 // Fast exact number formatting for the plant CSV: the text of printf("%.17g", v), byte for byte.
 //
-// Why not a library: measured with callgrind on typical plant values (2026-12-14), one double costs
-// ~560 instructions with std::to_chars (shortest), ~500 with {fmt} 9 (Dragonbox) and ~1200 with
-// double-conversion; at 9 columns x 1 kHz that was 15 % of a plant run. This routine costs ~100.
+// Why not a library: snprintf, std::to_chars (shortest digits, a different text) and the {fmt} and
+// double-conversion libraries each spend several times the instructions of this integer routine per
+// double, and the CSV formats every column of the record 1000 times per simulated second. What the text
+// output costs in a whole run: plant_sim/MODEL.md section B (the CSV against the .npy output, callgrind).
 //
 // Method: 17 significant digits always identify a double uniquely (round trip), so the CSV keeps every
 // value exactly. For 1e-5 <= |v| < 1e15 (all plant signals in practice) the digits are computed EXACTLY

@@ -46,7 +46,7 @@ class CsvWriter {
   explicit CsvWriter(std::FILE *f) : f_(f), buf_(new char[kCap]) {}
   /// Room for one CSV row of numbers: a pointer to at least kRowRoom writable bytes; pass the end of
   /// what was written to commit_row() (one capacity check per row instead of one per field).
-  static constexpr size_t kRowRoom = 16 * 48;
+  static constexpr size_t kRowRoom = plant::kRecordColumns * 48;
   char *row_begin() {
     if (n_ + kRowRoom > kCap) flush();
     return buf_.get() + n_;
@@ -371,12 +371,10 @@ int main(int argc, char **argv) {
   CsvWriter w(f);
   std::unique_ptr<NpyWriter> nw;
   if (npy) {
-    nw = std::make_unique<NpyWriter>(f, std::vector<std::string>{"t_s", "seat_acc_mps2", "cab_floor_acc_mps2",
-                                                                 "seat_defl_m", "seat_rate_mps", "c_semi_Nspm",
-                                                                 "drum_contact_force_N", "road_left_m", "road_right_m"});
+    nw = std::make_unique<NpyWriter>(
+        f, std::vector<std::string>(plant::kRecordColumnNames, plant::kRecordColumnNames + plant::kRecordColumns));
   } else {
-    w.str("t_s,seat_acc_mps2,cab_floor_acc_mps2,seat_defl_m,seat_rate_mps,c_semi_Nspm,drum_contact_force_N,"
-          "road_left_m,road_right_m");
+    w.str(plant::kRecordCsvHeader);
     w.eol();
   }
   const bool show = progress_flag || isatty(2);
@@ -400,31 +398,19 @@ int main(int argc, char **argv) {
         *sim, ctrl.get(), P.sim.duration_s,
         [&](double t, const plant::Outputs &o) {
           if (g_stop) throw std::runtime_error("interrupted");
-          if (npy) {
-            double *d = nw->row_begin();
-            d[0] = t;
-            d[1] = o.seat_acc_mps2;
-            d[2] = o.cab_floor_acc_mps2;
-            d[3] = o.seat_defl_m;
-            d[4] = o.seat_rate_mps;
-            d[5] = o.c_semi_Nspm;
-            d[6] = o.drum_contact_force_N;
-            d[7] = o.road_left_m;
-            d[8] = o.road_right_m;
+          if (npy) {  // the row's doubles as they are
+            plant::record_row(t, o, nw->row_begin());
             nw->commit_row();
             return;
           }
-          // one row: 9 numbers (each at most 24 characters, 48 bytes of scratch room) and their separators
+          double row[plant::kRecordColumns];
+          plant::record_row(t, o, row);
+          // each number at most 24 characters (48 bytes of scratch room), then ',' or the line end
           char *p = w.row_begin();
-          p = plant::format_g17(p, t); *p++ = ',';
-          p = plant::format_g17(p, o.seat_acc_mps2); *p++ = ',';
-          p = plant::format_g17(p, o.cab_floor_acc_mps2); *p++ = ',';
-          p = plant::format_g17(p, o.seat_defl_m); *p++ = ',';
-          p = plant::format_g17(p, o.seat_rate_mps); *p++ = ',';
-          p = plant::format_g17(p, o.c_semi_Nspm); *p++ = ',';
-          p = plant::format_g17(p, o.drum_contact_force_N); *p++ = ',';
-          p = plant::format_g17(p, o.road_left_m); *p++ = ',';
-          p = plant::format_g17(p, o.road_right_m); *p++ = '\n';
+          for (size_t i = 0; i < plant::kRecordColumns; ++i) {
+            p = plant::format_g17(p, row[i]);
+            *p++ = i + 1 < plant::kRecordColumns ? ',' : '\n';
+          }
           w.commit_row(p);
           w.end_row();
         },

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "params.h"
+#include "plant_record.h"  // struct Outputs: the output record, generated from plant_sim/plant_record.toml
 #include "road.h"
 
 namespace plant {
@@ -53,12 +54,6 @@ using DofVec = Eigen::Matrix<double, kNDof, 1>;
 /// In contact the loading/unloading split is a continuous complementarity inside deriv() [D3]; only the
 /// contact <-> hop switches are discontinuous and located as events.
 enum class SoilPhase : uint8_t { Contact = 0, Hop = 1 };
-
-/// Quantities reported at the control instants.
-struct Outputs {
-  double seat_acc_mps2, cab_floor_acc_mps2, seat_defl_m, seat_rate_mps, c_semi_Nspm, drum_contact_force_N,
-      road_left_m, road_right_m;
-};
 
 /// Static-equilibrium summary (for tests and the meta file).
 struct Equilibrium {

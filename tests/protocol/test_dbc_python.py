@@ -121,10 +121,11 @@ def test_plant_state_lcm_type_has_the_csv_columns():
     if str(LCM_PY) not in sys.path:
         sys.path.insert(0, str(LCM_PY))
     from seat_lcm.plant_state import plant_state
+    from roller_seat_analysis.plant_record import PLANT_COLUMNS
 
-    cols = "t_s,seat_acc_mps2,cab_floor_acc_mps2,seat_defl_m,seat_rate_mps,c_semi_Nspm,drum_contact_force_N," \
-           "road_left_m,road_right_m".split(",")
-    assert set(cols) | {"seq"} == set(plant_state.__slots__)
+    # lcm-gen's type: the sequence number, then the record's columns in their order
+    cols = list(PLANT_COLUMNS)
+    assert ["seq", *cols] == list(plant_state.__slots__)
     p = plant_state()
     p.seq = 2**40
     for i, c in enumerate(cols):

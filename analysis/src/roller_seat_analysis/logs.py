@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .plant_record import PLANT_COLUMNS  # the columns the plant writes (generated from plant_sim/plant_record.toml)
+
 __all__ = [
     "LogError", "PLANT_COLUMNS", "PlantLog", "sniff_format", "plant_csv_header", "iter_plant_csv",
     "read_plant_csv", "read_meta", "read_lcm_log", "iter_lcm_events", "iter_lcm_plant_state", "LcmLog", "load_lcm_types", "plant_columns_from_lcm",
@@ -33,9 +35,6 @@ __all__ = [
     "iter_csv_columns", "read_field_csv", "read_mdf", "ACC_LIMIT_MPS2", "MIN_FIELD_FS_HZ",
 ]
 
-#: Columns the plant writes (exact names; the plant may add more).
-PLANT_COLUMNS = ("t_s", "seat_acc_mps2", "cab_floor_acc_mps2", "seat_defl_m", "seat_rate_mps",
-                 "c_semi_Nspm", "drum_contact_force_N", "road_left_m", "road_right_m")
 
 #: The bus definitions shipped with the package: ``_protocol`` is firmware/protocol (a symlink in the source
 #: tree, copied into the wheel as package data), so a plain ``pip install`` reads logs without the repository.

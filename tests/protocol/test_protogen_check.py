@@ -1,0 +1,79 @@
+"""`tools/protogen --check` fails when any generated file is stale, on a copy of the generator's inputs and
+outputs (the checked-in tree is never touched): each generated file of the plant's output record edited by
+hand, and the record's source edited without regenerating, are reported by name with exit 1; a bad record
+source is one line with exit 2; regenerating the copy makes it pass again."""
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+RECORD_OUTPUTS = ["firmware/protocol/seat_plant.lcm", "plant_sim/src/plant_record.h",
+                  "analysis/src/roller_seat_analysis/plant_record.py"]
+COPY = ["tools/protogen", "firmware/protocol", "firmware/port/host/sil_step.lcm", "plant_sim/plant_record.toml",
+        *RECORD_OUTPUTS[1:]]
+
+
+@pytest.fixture
+def tree(tmp_path):
+    for rel in COPY:
+        src, dst = ROOT / rel, tmp_path / rel
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        if src.is_dir():
+            shutil.copytree(src, dst, symlinks=True, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, dst)
+    return tmp_path
+
+
+def protogen(tree, *args):
+    # the copy has no .venv: run it with this interpreter (the project venv: cantools, lcm-gen)
+    return subprocess.run([sys.executable, str(tree / "tools/protogen"), *args], capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_check_fails_on_stale_generated_files(tree):
+    r = protogen(tree, "--check")
+    assert r.returncode == 0, r.stdout + r.stderr
+    originals = {rel: (tree / rel).read_text() for rel in RECORD_OUTPUTS}
+    # 1. each generated file of the record edited by hand
+    for rel in RECORD_OUTPUTS:
+        p = tree / rel
+        p.write_text(p.read_text().replace("seat_rate_mps", "seat_rate_mm_ps", 1))
+    r = protogen(tree, "--check")
+    assert r.returncode == 1
+    for rel in RECORD_OUTPUTS:
+        assert f"stale: {rel}" in r.stdout, r.stdout
+    for rel, text in originals.items():
+        (tree / rel).write_text(text)
+    # 2. the source changed (a column renamed), the generated files not
+    src = tree / "plant_sim/plant_record.toml"
+    src.write_text(src.read_text().replace('name = "road_right_m"', 'name = "road_right_track_m"'))
+    r = protogen(tree, "--check")
+    assert r.returncode == 1
+    for rel in RECORD_OUTPUTS + ["firmware/protocol/generated/lcm/python/seat_lcm/plant_state.py"]:
+        assert f"stale: {rel}" in r.stdout, r.stdout
+    # regenerated: the new name is everywhere and --check passes again
+    assert protogen(tree).returncode == 0
+    assert "road_right_track_m" in (tree / "plant_sim/src/plant_record.h").read_text()
+    assert protogen(tree, "--check").returncode == 0
+
+
+@pytest.mark.parametrize("edit,word", [
+    (('name = "seat_defl_m"', 'name = "seat_acc_mps2"'), "appears twice"),
+    (('name = "seat_defl_m"', 'name = "seat defl"'), "not an identifier"),
+    (('name = "t_s"\ntime = true', 'name = "t_s"'), "exactly the first column is the time"),
+    (('[[column]]', '[[column]'), "cannot read"),
+])
+def test_bad_record_source_is_one_line_exit_2(tree, edit, word):
+    src = tree / "plant_sim/plant_record.toml"
+    text = src.read_text()
+    assert edit[0] in text
+    src.write_text(text.replace(edit[0], edit[1], 1))
+    before = {rel: (tree / rel).read_text() for rel in RECORD_OUTPUTS}
+    r = protogen(tree)
+    assert r.returncode == 2
+    assert r.stderr.count("\n") == 1 and "plant_sim/plant_record.toml" in r.stderr and word in r.stderr, r.stderr
+    assert {rel: (tree / rel).read_text() for rel in RECORD_OUTPUTS} == before
