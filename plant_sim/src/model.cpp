@@ -610,7 +610,7 @@ void Simulator::inputs_at(double t, int j, Model::Inputs *in) const {
 
 // inputs_at() through the one-entry cache: the inputs are a function of t (and the command, which
 // set_command() updates in the cache), so a hit returns what inputs_at(t) computed for that time.
-void Simulator::inputs_cached(double t, int j, Model::Inputs *in) const {
+void Simulator::inputs_cached(double t, int j, Model::Inputs *in) {
   if (t == cache_t_) {
     *in = cache_in_;
   } else {
@@ -620,7 +620,7 @@ void Simulator::inputs_cached(double t, int j, Model::Inputs *in) const {
 
 // One classic RK4 step [N1] of width h from (x0, t0), k1 = f(x0, t0) given (the caller reuses it for the
 // partial steps of the event search). jm, je: regular indices of t0 + h/2 and t0 + h (see inputs_at).
-void Simulator::rk4(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1) const {
+void Simulator::rk4(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1) {
   Model::Inputs in;
   State k, acc, xt;
   const double hh = 0.5 * h, h6 = h / 6.0;
@@ -683,6 +683,19 @@ Simulator::EtdCoef Simulator::etd_coef(double L, double h) {
   return c;
 }
 
+// The coefficients of the loading (contact) or hop linear part for the step h: those of the regular step,
+// else of the last partial step of that phase when h repeats (the event search ends with a step of a width
+// it evaluated), else computed by etd_coef() - the same function of (L, h) in every case.
+const Simulator::EtdCoef &Simulator::etd_coef_cached(bool contact, double h) {
+  if (h == h_) return contact ? etd_contact_ : etd_hop_;
+  EtdCache &e = etd_partial_[contact ? 0 : 1];
+  if (h != e.h_s) {
+    e.h_s = h;
+    e.c = etd_coef(contact ? -soil_lam_ : -soil_kappa_, h);
+  }
+  return e.c;
+}
+
 // Second time derivative of the enveloped drum road input, (qdot(t) - qdot(t - window)) / window per track
 // (piecewise constant: the raw profile is linear between grid points [R4]-[R6]); left_limit: the value just
 // before t (the end of a step), else just after.
@@ -692,12 +705,10 @@ void Simulator::drum_road_accel(double t, bool left_limit, double qdd[2]) const 
     return;
   }
   const double te = left_limit ? t - 1e-9 : t;
-  for (int j = 0; j < 2; ++j) {
-    double q, qd1, qd0;
-    road_.at(j, te, &q, &qd1);
-    road_.at(j, te - drum_window_s_, &q, &qd0);
-    qdd[j] = (qd1 - qd0) * inv_drum_window_;
-  }
+  double qd1[2], qd0[2];
+  road_.slope2(te, qd1);
+  road_.slope2(te - drum_window_s_, qd0);
+  for (int j = 0; j < 2; ++j) qdd[j] = (qd1[j] - qd0[j]) * inv_drum_window_;
 }
 
 // One ETDRK4 step [N5] of width h from (x0, t0), k1 = f(x0, t0) given. The drum-soil states of a half on
@@ -708,14 +719,13 @@ void Simulator::drum_road_accel(double t, bool left_limit, double qdd[2]) const 
 // s and every other state by classic RK4 (the L = 0 limit of the scheme, with the same arithmetic as rk4()).
 // In a hop the surface recovery u' = -kappa u is advanced by its exponential (N = 0), p by RK4; while
 // unloading nothing is stiff (plain RK4). The branch is fixed inside a step: its switches are events.
-void Simulator::etd4(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1) const {
+void Simulator::etd4(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1) {
   const int ns = etd_soil_ ? 2 : 0;
   int mode[2] = {0, 0};  // 0: unloading (plain RK4), 1: loading (v, s), 2: hop (u exponential)
   EtdCoef c[2] = {};
   for (int j = 0; j < ns; ++j) {
     mode[j] = ph_[j] == SoilPhase::Hop ? 2 : (load_[j] ? 1 : 0);
-    if (mode[j] == 1) c[j] = h == h_ ? etd_contact_ : etd_coef(-soil_lam_, h);
-    else if (mode[j] == 2) c[j] = h == h_ ? etd_hop_ : etd_coef(-soil_kappa_, h);
+    if (mode[j]) c[j] = etd_coef_cached(mode[j] == 1, h);
   }
   const double kps = soil_kps_h_, kes = soil_kes_h_, inv_k = 1.0 / (soil_kps_h_ + soil_kes_h_);
   const double eps_c = soil_eps_ces_, lam = soil_lam_, kap = soil_kappa_;
@@ -823,7 +833,7 @@ void Simulator::advance(int i) {
   State x1, k1;
   Model::Inputs in;
   if (i == 0 && k1_valid_) {
-    k1 = k1_out_;  // f(x_, t_k), computed by outputs() at this control instant with identical inputs
+    k1 = k1_out_;  // f(x_, t_k), computed by sample() at this control instant with identical inputs
   } else {
     inputs_cached(t, 2 * i, &in);
     m.deriv(x_, in, ph_, &k1);
@@ -995,7 +1005,7 @@ bool Simulator::check_bounds(std::string *why) const {
   return true;
 }
 
-Outputs Simulator::outputs() const {
+Outputs Simulator::sample() {
   Model::Inputs in;
   inputs_cached(time(), 0, &in);
   State &dx = k1_out_;  // kept: the first RK4 stage of the next step is this same derivative

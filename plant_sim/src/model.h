@@ -237,8 +237,10 @@ class Simulator {
 
   /// Sets the commanded C_semi for the next interval (N s/m); with tau = 0 it applies at once.
   void set_command(double c_Nspm);
-  /// Outputs at the current control instant (uses the current command).
-  Outputs outputs() const;
+  /// Samples the plant at the current control instant with the current command; call once per instant.
+  /// Returns the outputs, counts the end-stop impacts (stats()) and keeps the state derivative it computes
+  /// as the first stage of the next step (the same inputs: no re-evaluation).
+  Outputs sample();
   /// Advances exactly 1 ms. Returns false (and sets *why) when a state leaves its physical bound.
   bool step_1ms(std::string *why);
 
@@ -273,11 +275,11 @@ class Simulator {
   int n_sub_;
   double h_;
   double c_cmd_ = 0.0;
-  mutable Stats stats_;
-  mutable double cache_t_ = -1e300;  ///< time of cache_in_ (inputs at the end of the last RK4 step)
-  mutable Model::Inputs cache_in_{};
-  mutable State k1_out_;             ///< f(x_, t_k) computed by outputs(): the next step's first RK4 stage
-  mutable bool k1_valid_ = false;    ///< k1_out_ belongs to the current x_, time, phases and command
+  Stats stats_;
+  double cache_t_ = -1e300;  ///< time of cache_in_ (inputs at the end of the last step)
+  Model::Inputs cache_in_{};
+  State k1_out_;             ///< f(x_, t_k) computed by sample(): the next step's first stage
+  bool k1_valid_ = false;    ///< k1_out_ belongs to the current x_, time, phases and command
   std::vector<double> exc_cos_tau_, exc_sin_tau_;  ///< cos, sin(w j h/2), j = 0 .. 2 n_sub [X1]
   double exc_sin_k_ = 0, exc_cos_k_ = 1;           ///< sin, cos(w t_k) at the current control instant
   double exc_sin_next_ = 0;                        ///< sin(w t_k+1) (set at the start of step_1ms)
@@ -298,13 +300,19 @@ class Simulator {
   double soil_eps_ces_ = 0.0;     ///< eps c_es = k_ps c_es/(k_ps + k_es) per half, N s/m
 
   void inputs_at(double t, int j, Model::Inputs *in) const;
-  void inputs_cached(double t, int j, Model::Inputs *in) const;
-  void rk4(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1) const;
+  void inputs_cached(double t, int j, Model::Inputs *in);
+  void rk4(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1);
   EtdCoef etd_contact_{}, etd_hop_{};  ///< of the regular 1 ms step (loading, hop)
+  struct EtdCache {
+    double h_s = -1.0;  ///< step of c, s (< 0: none yet)
+    EtdCoef c{};
+  };
+  EtdCache etd_partial_[2];  ///< last partial step's coefficients (loading, hop)
+  const EtdCoef &etd_coef_cached(bool contact, double h);
   bool load_[2] = {true, true};  ///< ETDRK4: the drum half in contact is on its loading branch [D3a]
   void drum_road_accel(double t, bool left_limit, double qdd[2]) const;
-  void etd4(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1) const;
-  void step(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1) const {
+  void etd4(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1);
+  void step(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1) {
     if (integrator_ == Integrator::Rk4) rk4(x0, k1, t0, h, jm, je, x1);
     else etd4(x0, k1, t0, h, jm, je, x1);
   }

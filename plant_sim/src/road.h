@@ -47,6 +47,15 @@ class Road {
   /// Height of track (0 = left, 1 = right) at time t (t may be in [now - history, advanced time]) and its
   /// slope dq/dt of the grid segment containing t.
   void at(int track, double t_s, double *q_m, double *qdot_mps) const;
+  /// Slopes dq/dt of both tracks' grid segments containing t (as at(), one index lookup), m/s.
+  void slope2(double t_s, double qdot_mps[2]) const {
+    int64_t i;
+    double fr;
+    size_t s0, s1;
+    locate(t_s, &i, &fr, &s0, &s1);
+    for (int j = 0; j < 2; ++j)
+      qdot_mps[j] = (grid_[4 * s1 + static_cast<size_t>(j)] - grid_[4 * s0 + static_cast<size_t>(j)]) / dt_;
+  }
   /// The profile seen through a contact patch of length v*window_s: its moving average over the last
   /// window_s seconds [R6], (S(t) - S(t - window)) / window with S the running integral of the piecewise-
   /// linear profile, and the (continuous) rate (q(t) - q(t - window)) / window. window_s <= 0: raw profile.

@@ -16,7 +16,7 @@ RunResult run(Simulator &sim, Controller *ctrl, double duration_s,
       SensorSample s{k, t, m.seat_rel(sim.state()) - m.seat_rel(sim.equilibrium().x), m.seat_rel_rate(sim.state())};
       sim.set_command(ctrl->step(s));
     }
-    const Outputs o = sim.outputs();  // once per instant (deterministic: the same values both get)
+    const Outputs o = sim.sample();  // once per instant (deterministic: the same values both get)
     row(t, o);
     if (ctrl) ctrl->on_outputs(t, o);
     ++r.rows;

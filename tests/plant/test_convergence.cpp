@@ -160,7 +160,7 @@ TEST(Determinism, SameSeedBitIdentical) {
 }
 
 TEST(Determinism, OutputsDoNotChangeTheTrajectory) {
-  // outputs() hands its derivative at the control instant to the next RK4 step as k1 (MODEL.md N1):
+  // sample() hands its derivative at the control instant to the next RK4 step as k1 (MODEL.md N1):
   // a run that never asks for outputs must follow the bit-identical trajectory (and hop the same).
   Params P = make_params({});
   Simulator a(P, Seat::SAS_QZSS), b(P, Seat::SAS_QZSS);
@@ -169,7 +169,7 @@ TEST(Determinism, OutputsDoNotChangeTheTrajectory) {
     const double c = 300.0 + 200.0 * std::sin(0.01 * k);  // some varying command
     a.set_command(c);
     b.set_command(c);
-    (void)a.outputs();
+    (void)a.sample();
     ASSERT_TRUE(a.step_1ms(&why)) << why;
     ASSERT_TRUE(b.step_1ms(&why)) << why;
   }

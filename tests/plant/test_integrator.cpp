@@ -118,7 +118,7 @@ TEST(Integrator, SameSeedBitIdenticalAndDifferentFromRk4) {
     std::string why;
     for (int k = 0; k < 2000; ++k) {
       sim.set_command(300.0 + 200.0 * std::sin(0.01 * k));
-      v.push_back(sim.outputs().seat_acc_mps2);
+      v.push_back(sim.sample().seat_acc_mps2);
       EXPECT_TRUE(sim.step_1ms(&why)) << why;
     }
     return v;
