@@ -1,5 +1,6 @@
-// The vibratory-roller plant: coordinates, force elements and the fixed-step RK4 integrator with
-// drum-soil phase switching. Every equation carries the tag of its MODEL.md equation (e.g. [S2]).
+// The vibratory-roller plant's physics: coordinates, parameters derived once (Layout), and the force elements
+// with their state derivative (Model). The integrators with the contact-event search are in simulator.h.
+// Every force law is written beside its code as a one-line equation with its MODEL.md tag (e.g. [S2]).
 #pragma once
 
 #include <array>
@@ -11,7 +12,6 @@
 #include <Eigen/Core>
 
 #include "params.h"
-#include "road.h"
 
 namespace plant {
 
@@ -71,23 +71,23 @@ struct Equilibrium {
   double tyre_defl_m[2];         ///< tyre compression (L, R)
   double wheel_sinkage_m[2];     ///< wheel sinkage in the soil (L, R)
   double wheel_F_N[2];           ///< wheel load (L, R)
-  int iterations;
-  double residual;
+  int iterations;                ///< Newton iterations
+  double residual_N;             ///< largest force residual at the solution, N
 };
 
 /// Derived constants (positions, masses) computed once from Params (MODEL.md section G).
 struct Layout {
-  double x_seat, y_seat;          ///< seat attachment relative to the cab CG, m
-  double xc_mount[4], y_mount[4];  ///< cab mounts relative to the cab CG (x) and lateral (y), m
-  double xf_mount[4];             ///< cab mounts relative to the frames' CG, m
-  double xf_drum, xf_wheel;       ///< drum axle / rear axle relative to the frames' CG, m
-  double y_iso[2], y_wheel[2];    ///< lateral positions of drum isolators and rear wheels, m
-  double y_soil[2];               ///< drum-soil contact points (left/right half), m
-  double x_frames_cg;             ///< frames' CG from the articulation joint, m
-  double wheelbase_m;             ///< drum axle to rear axle, m
-  double k_mount[4], c_mount[4], ch_mount[4];
-  DofVec mass;                    ///< diagonal mass matrix [kg, kg m^2]
-  DofVec inv_mass;
+  double x_seat_m, y_seat_m;             ///< seat attachment relative to the cab CG, m
+  double xc_mount_m[4], y_mount_m[4];    ///< cab mounts relative to the cab CG (x) and lateral (y), m
+  double xf_mount_m[4];                  ///< cab mounts relative to the frames' CG, m
+  double xf_drum_m, xf_wheel_m;          ///< drum axle / rear axle relative to the frames' CG, m
+  double y_iso_m[2], y_wheel_m[2];       ///< lateral positions of drum isolators and rear wheels, m
+  double y_soil_m[2];                    ///< drum-soil contact points (left/right half), m
+  double x_frames_cg_m;                  ///< frames' CG from the articulation joint, m
+  double wheelbase_m;                    ///< drum axle to rear axle, m
+  double k_mount_Npm[4], c_mount_Nspm[4], ch_mount_Ns2pm2[4];  ///< cab mounts 1..4: k, c, c_h of Eq. 2
+  DofVec mass_kg_kgm2;                   ///< diagonal mass matrix: kg (heave DOF), kg m^2 (rotations)
+  DofVec inv_mass_per_kg_kgm2;           ///< its inverse, 1/kg and 1/(kg m^2)
 };
 
 /// Tabulated Bekker-Wong/Janosi vertical wheel-soil force F(s), s = sinkage (Eq. 8, MODEL.md W2).
@@ -114,23 +114,31 @@ class WheelSoilTable {
 
 /// QZSS / passive seat spring (Eq. 12-15, MODEL.md S1-S3).
 struct SeatSpring {
-  bool qzss = false;
-  double k_s = 0, k_n = 0, a = 0, b = 0, c = 0, Z0 = 0, Z_adj = 0;
-  /// Spring force pushing the seat up for compression Z (m), N. [S1]/[S3] (inline: hot path)
-  double force(double Z) const {
-    double F = k_s * (Z - Z_adj);  // [S1] vertical spring (free length shifted by the weight adjustment)
+  bool qzss = false;    ///< the two horizontal (negative-stiffness) springs are fitted
+  double k_s_Npm = 0;   ///< vertical spring k_s, N/m
+  double k_n_Npm = 0;   ///< each horizontal spring k_n, N/m
+  double a_m = 0;       ///< horizontal spring length at the design point a (Eq. 14), m
+  double b_m = 0;       ///< horizontal spring free length b, m
+  double c_m = 0;       ///< link length c (Eq. 14), m
+  double Z0_m = 0;      ///< compression at the design point, Z0 = sqrt(c^2 - (a - b)^2) (Eq. 14), m
+  double Z_adj_m = 0;   ///< weight adjustment: shift of the vertical spring's free length [S6], m
+  /// Spring force pushing the seat up for compression Z (m), N (inline: hot path).
+  double force(double Z_m) const {
+    // [S1] F_v = k_s (Z - Z_adj)
+    double F = k_s_Npm * (Z_m - Z_adj_m);
     if (qzss) {
-      const double y = Z0 - Z;                    // height above the horizontal-spring line (Eq. 16: Z0 - Z)
-      const double r = std::sqrt(c * c - y * y);  // a - x, Eq. 14
-      const double x = a - r;                     // horizontal spring length, Eq. 14
-      F += 2.0 * k_n * (b - x) * y / r;           // [S3] Eq. 13 negative-stiffness term
+      const double y = Z0_m - Z_m;                      // height above the horizontal-spring line (Eq. 16)
+      const double r = std::sqrt(c_m * c_m - y * y);    // a - x (Eq. 14)
+      const double x = a_m - r;                         // horizontal spring length (Eq. 14)
+      // [S3] F_n = 2 k_n (b - x) y / (a - x)  (Eq. 13, the vertical component of the two horizontal springs)
+      F += 2.0 * k_n_Npm * (b_m - x) * y / r;
     }
     return F;
   }
   /// Tangent stiffness dF/dZ, N/m (analytic derivative of Eq. 15).
-  double stiffness(double Z) const;
+  double stiffness(double Z_m) const;
   /// Potential energy, J (for the energy test). [S4]
-  double potential(double Z) const;
+  double potential(double Z_m) const;
 };
 
 class Model {
@@ -145,15 +153,17 @@ class Model {
 
   /// Inputs of one derivative evaluation that do not live in the state.
   struct Inputs {
-    double q_drum[2], qd_drum[2];    ///< road under the drum halves, m and m/s
-    double q_wheel[2], qd_wheel[2];  ///< road under the rear wheels
-    double c_cmd;                    ///< commanded C_semi, N s/m
-    double f_exc;                    ///< exciter force, N
+    double q_drum_m[2], qd_drum_mps[2];    ///< road under the drum halves (left, right): height, rate
+    double q_wheel_m[2], qd_wheel_mps[2];  ///< road under the rear wheels: height, rate
+    double c_cmd_Nspm;                     ///< commanded C_semi, N s/m
+    double f_exc_N;                        ///< exciter force, N
   };
   /// Element forces of one evaluation (diagnostics, outputs).
   struct Detail {
-    double F_seat, F_soil[2], F_wheel[2];
-    double F_stop;  ///< end-stop buffer force along the deflection e (0 outside the buffers), N [S7]
+    double F_seat_N;      ///< seat suspension force on the seat (up), N [S2]
+    double F_soil_N[2];   ///< drum-soil contact force of each half, N [D2]
+    double F_wheel_N[2];  ///< wheel load, N [W4]
+    double F_stop_N;      ///< end-stop buffer force along the deflection e (0 outside the buffers), N [S7]
   };
 
   /// State derivative. [E1]
@@ -215,109 +225,6 @@ class Model {
   double tau_s_;             ///< actuator lag tau, s (0 = ideal) [A1]
   bool soil_elastic_;        ///< drum_soil.model == elastic [D6]
   bool wheel_soil_;          ///< wheel_soil.enabled [W4]/[W5]
-};
-
-/// Integrates the model between the 1 ms control instants, generating the road as it goes. Two fixed-step
-/// integrators (sim.integrator, MODEL.md N1/N5): the reference classic RK4 at sim.step_s, and ETDRK4
-/// (Cox-Matthews exponential RK4) at the 1 ms control period, which advances the stiff linear part of the
-/// massless drum-soil elements exactly and is classic RK4 in every other state. Contact events are located
-/// by Illinois regula falsi on partial steps of the chosen integrator.
-class Simulator {
- public:
-  Simulator(const Params &p, Seat seat);
-
-  const Model &model() const { return model_; }
-  const Equilibrium &equilibrium() const { return eq_; }
-  const State &state() const { return x_; }
-  State &mutable_state();  ///< (tests) direct access; drops the cached first RK4 stage
-  double time() const { return static_cast<double>(k_) * 1e-3; }
-  int64_t control_index() const { return k_; }
-  const SoilPhase *phases() const { return ph_; }
-  Road &road() { return road_; }
-
-  /// Sets the commanded C_semi for the next interval (N s/m); with tau = 0 it applies at once.
-  void set_command(double c_Nspm);
-  /// Samples the plant at the current control instant with the current command; call once per instant.
-  /// Returns the outputs, counts the end-stop impacts (stats()) and keeps the state derivative it computes
-  /// as the first stage of the next step (the same inputs: no re-evaluation).
-  Outputs sample();
-  /// Advances exactly 1 ms. Returns false (and sets *why) when a state leaves its physical bound.
-  bool step_1ms(std::string *why);
-
-  /// ETDRK4 coefficients of a component with linear part L (1/s) for the step h (s), MODEL.md N5; the
-  /// classic RK4 weights when L = 0.
-  struct EtdCoef {
-    double e2, q, e, f1, f2, f3;  ///< e^(Lh/2), h/2 phi1(Lh/2), e^(Lh), h f1, h f2, h f3 (Cox-Matthews)
-  };
-  static EtdCoef etd_coef(double L, double h);
-
-  /// Integration statistics.
-  struct Stats {
-    int64_t steps = 0, events = 0, event_evals = 0, hop_steps = 0, phase_steps = 0;
-    int64_t branch_events = 0;  ///< ETDRK4: located loading <-> unloading switches
-    double min_soil_force_N = 1e300;
-    int64_t stop_impacts = 0;        ///< 1 kHz samples entering an end-stop buffer [S7]
-    double stop_peak_force_N = 0.0;  ///< largest end-stop force at the 1 kHz samples, N
-    bool in_stop = false;            ///< the last sample was inside a buffer
-  };
-  const Stats &stats() const { return stats_; }
-  /// The fixed step of the integrator, s.
-  double step_s() const { return h_; }
-  Integrator integrator() const { return integrator_; }
-
- private:
-  Model model_;
-  Road road_;
-  Equilibrium eq_;
-  State x_;
-  SoilPhase ph_[2];
-  int64_t k_ = 0;
-  int n_sub_;
-  double h_;
-  double c_cmd_ = 0.0;
-  Stats stats_;
-  double cache_t_ = -1e300;  ///< time of cache_in_ (inputs at the end of the last step)
-  Model::Inputs cache_in_{};
-  State k1_out_;             ///< f(x_, t_k) computed by sample(): the next step's first stage
-  bool k1_valid_ = false;    ///< k1_out_ belongs to the current x_, time, phases and command
-  std::vector<double> exc_cos_tau_, exc_sin_tau_;  ///< cos, sin(w j h/2), j = 0 .. 2 n_sub [X1]
-  double exc_sin_k_ = 0, exc_cos_k_ = 1;           ///< sin, cos(w t_k) at the current control instant
-  double exc_sin_next_ = 0;                        ///< sin(w t_k+1) (set at the start of step_1ms)
-  /// Road grid offsets of the regular stage times t_k + j h/2, j = 0 .. 2 n_sub (window ends and starts).
-  struct StageOffsets {
-    Road::GridOffset drum, drum_start, wheel, wheel_start;
-  };
-  std::vector<StageOffsets> stage_offsets_;
-  double wheel_delay_s_ = 0.0;   ///< wheelbase / speed, s [R5]
-  double drum_window_s_ = 0.0;   ///< drum contact-patch window, s [R6]
-  double wheel_window_s_ = 0.0;  ///< wheel contact-patch window, s [R6]
-  double inv_drum_window_ = 0.0, inv_wheel_window_ = 0.0;  ///< their inverses, 1/s
-  Integrator integrator_ = Integrator::Etdrk4;
-  bool etd_soil_ = false;         ///< the drum soil has massless elements (adam_kopf): ETDRK4 treats them
-  double soil_kps_h_ = 0.0, soil_kes_h_ = 0.0;  ///< k_ps, k_es per drum half, N/m
-  double soil_lam_ = 0.0;         ///< (k_ps + k_es)/c_es: decay rate of the excess force w in contact, 1/s
-  double soil_kappa_ = 0.0;       ///< k_es/c_es: recovery rate of the surface u in a hop, 1/s
-  double soil_eps_ces_ = 0.0;     ///< eps c_es = k_ps c_es/(k_ps + k_es) per half, N s/m
-
-  void inputs_at(double t, int j, Model::Inputs *in) const;
-  void inputs_cached(double t, int j, Model::Inputs *in);
-  void rk4(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1);
-  EtdCoef etd_contact_{}, etd_hop_{};  ///< of the regular 1 ms step (loading, hop)
-  struct EtdCache {
-    double h_s = -1.0;  ///< step of c, s (< 0: none yet)
-    EtdCoef c{};
-  };
-  EtdCache etd_partial_[2];  ///< last partial step's coefficients (loading, hop)
-  const EtdCoef &etd_coef_cached(bool contact, double h);
-  bool load_[2] = {true, true};  ///< ETDRK4: the drum half in contact is on its loading branch [D3a]
-  void drum_road_accel(double t, bool left_limit, double qdd[2]) const;
-  void etd4(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1);
-  void step(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1) {
-    if (integrator_ == Integrator::Rk4) rk4(x0, k1, t0, h, jm, je, x1);
-    else etd4(x0, k1, t0, h, jm, je, x1);
-  }
-  void advance(int i);
-  bool check_bounds(std::string *why) const;
 };
 
 }  // namespace plant

@@ -20,19 +20,22 @@ struct InputError : std::runtime_error {
 /// (Cox-Matthews ETDRK4, exact for the stiff massless soil elements) on the 1 ms control grid.
 enum class Integrator { Rk4, Etdrk4 };
 struct SimParams {
-  double duration_s, step_s, speed_mps, gravity_mps2;
-  int64_t seed;
+  double duration_s, step_s, speed_mps, gravity_mps2;  ///< step_s: the RK4 step (rk4 only; etdrk4 steps 1 ms)
+  int64_t seed;  ///< road seed (dimensionless)
   Integrator integrator = Integrator::Etdrk4;  ///< sim.integrator
 };
 struct SeatParams {
   double mass_kg, k_s_Npm, c_s_Nspm, defl_limit_m;
-  bool weight_adjust;
+  bool weight_adjust;  ///< [S6] shift the spring's free length so that the static compression is Z0
   double end_stop_m, end_stop_k_Npm;  ///< [S7] clearance about the static position (0 = none), initial stiffness
   double end_stop_prog_m;   ///< [S7] progression length p_s: F = k0 p (1 + (p/p_s)^2); 0 = linear k0 p
   double end_stop_c_Nspm;   ///< [S7] buffer damping at p = p_s (scales with p/p_s; unused when p_s = 0)
 };
 struct QzssParams {
-  double a_m, alpha, beta1, beta2;
+  double a_m;    ///< horizontal spring length at the design point, m
+  double alpha;  ///< 2 k_n / k_s, dimensionless (Tab. 3)
+  double beta1;  ///< c / b, dimensionless
+  double beta2;  ///< a / b, dimensionless
 };
 struct GeometryParams {
   double l_m[9];  ///< l_m[1..8] = l1..l8 of Tab. 4 (index 0 unused)
@@ -52,25 +55,30 @@ struct DrumParams {
   double mass_kg, roll_inertia_kgm2, width_m, iso_k_Npm, iso_c_Nspm;
 };
 struct ExciterParams {
-  bool enabled;
+  bool enabled;  ///< the eccentric exciter runs
   double freq_Hz, eccentric_moment_kgm;
 };
 enum class DrumSoilModel { AdamKopf, Elastic };
 struct DrumSoilParams {
-  DrumSoilModel model;
+  DrumSoilModel model;  ///< adam_kopf (plastic, [D2]-[D5]) or elastic ([D6])
   double k_ps_Npm, k_es_Npm, c_es_Nspm, renewal_length_m;
 };
 struct WheelParams {
   double k_Npm, c_Nspm, radius_m, width_m;
 };
 struct WheelSoilParams {
-  bool enabled;
-  double k_c, k_phi, n, cohesion_Pa, friction_deg, shear_K_m, slip;
+  bool enabled;  ///< Bekker-Wong soil under the wheels [W4] (false: rigid ground [W5])
+  double k_c;    ///< Bekker cohesive modulus, N/m^(n+1) [W1]
+  double k_phi;  ///< Bekker frictional modulus, N/m^(n+2) [W1]
+  double n;      ///< Bekker sinkage exponent, dimensionless [W1]
+  double cohesion_Pa, friction_deg, shear_K_m;  ///< [W2] C (Pa), phi (deg), shear deformation modulus K (m)
+  double slip;   ///< wheel slip i, dimensionless [W2]
 };
 struct RoadParams {
   std::string road_class;  ///< "A".."H" or "paper"
-  double paper_Gq_m3, n0_cpm, n00_cpm, lr_correlation, drum_envelope_m, wheel_envelope_m;
-  bool enabled;
+  double paper_Gq_m3, n0_cpm, n00_cpm, drum_envelope_m, wheel_envelope_m;
+  double lr_correlation;  ///< left/right correlation rho [R2], dimensionless
+  bool enabled;           ///< false: flat road
 };
 struct ActuatorParams {
   double tau_s;

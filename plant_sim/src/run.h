@@ -5,7 +5,7 @@
 #include <string>
 
 #include "controller.h"
-#include "model.h"
+#include "simulator.h"
 
 namespace plant {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "conservative.h"
-#include "model.h"
+#include "simulator.h"
 
 using namespace plant;
 

@@ -7,7 +7,7 @@
 #include <cstdio>
 
 #include "conservative.h"
-#include "model.h"
+#include "simulator.h"
 #include "wk.h"
 
 using namespace plant;
@@ -24,7 +24,7 @@ TEST(Modes, LinearisedFrequenciesMatchFreeResponse) {
       State dx;
       m.deriv(x, in, ph, &dx);
       DofVec q;
-      for (int i = 0; i < kNDof; ++i) q[i] = dx[kVel + i] * m.layout().mass[i];
+      for (int i = 0; i < kNDof; ++i) q[i] = dx[kVel + i] * m.layout().mass_kg_kgm2[i];
       return q;
     };
     Eigen::Matrix<double, kNDof, kNDof> K;
@@ -34,7 +34,7 @@ TEST(Modes, LinearisedFrequenciesMatchFreeResponse) {
       xm[c] -= 1e-7;
       K.col(c) = -(Q(xp) - Q(xm)) / 2e-7;
     }
-    const DofVec Mi = m.layout().mass.cwiseInverse().cwiseSqrt();
+    const DofVec Mi = m.layout().mass_kg_kgm2.cwiseInverse().cwiseSqrt();
     Eigen::Matrix<double, kNDof, kNDof> A = Mi.asDiagonal() * K * Mi.asDiagonal();
     A = 0.5 * (A + A.transpose()).eval();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kNDof, kNDof>> es(A);

@@ -22,7 +22,7 @@ TEST(Qzss, ForceMatchesEq15Pointwise) {
   Params P = make_params({{"seat.weight_adjust", "false"}});
   Model m(P, Seat::PS_QZSS);
   const SeatSpring &s = m.seat_spring();
-  for (double Z = 0.0; Z <= 2 * s.Z0; Z += s.Z0 / 50) {
+  for (double Z = 0.0; Z <= 2 * s.Z0_m; Z += s.Z0_m / 50) {
     EXPECT_NEAR(s.force(Z), eq15(P, Z), 1e-9 * std::max(1.0, std::fabs(eq15(P, Z)))) << "Z = " << Z;
     // force = dV/dZ (energy of the vertical spring and the two horizontal springs)
     const double h = 1e-6;
@@ -39,12 +39,12 @@ TEST(Qzss, StiffnessAtTheDesignPoint) {
   const double ks = P.seat.k_s_Npm, al = P.qzss.alpha, b1 = P.qzss.beta1, b2 = P.qzss.beta2;
   // hand: dF/dZ at y = 0 is k_s [1 - alpha (1 + (1 - beta2)/beta1)]
   const double K_hand = ks * (1 - al * (1 + (1 - b2) / b1));
-  EXPECT_NEAR(s.stiffness(s.Z0), K_hand, 1e-9 * ks);
+  EXPECT_NEAR(s.stiffness(s.Z0_m), K_hand, 1e-9 * ks);
   EXPECT_NEAR(K_hand / ks, 0.517, 0.001);  // Tab. 3: 48 % softer than k_s, not quasi-zero (MODEL.md S3)
   // the QZS condition alpha = 1 / (1 + (1 - beta2)/beta1) makes it exactly zero
   const double al0 = 1.0 / (1 + (1 - b2) / b1);
   Params P0 = make_params({{"qzss.alpha", std::to_string(al0)}});
   Model m0(P0, Seat::PS_QZSS);
-  EXPECT_NEAR(m0.seat_spring().stiffness(m0.seat_spring().Z0), 0.0, 1e-5 * ks);
-  EXPECT_GT(m0.seat_spring().stiffness(m0.seat_spring().Z0 + 0.03), 0.0);  // positive away from it
+  EXPECT_NEAR(m0.seat_spring().stiffness(m0.seat_spring().Z0_m), 0.0, 1e-5 * ks);
+  EXPECT_GT(m0.seat_spring().stiffness(m0.seat_spring().Z0_m + 0.03), 0.0);  // positive away from it
 }

@@ -5,7 +5,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "model.h"
+#include "simulator.h"
 
 using namespace plant;
 
@@ -92,6 +92,6 @@ INSTANTIATE_TEST_SUITE_P(WeightAdjust, StaticSag, ::testing::Values(true, false)
 TEST(StaticSag, QzssRestsAtTheDesignPoint) {
   Params P = make_params({{"road.enabled", "false"}});
   Simulator sim(P, Seat::PS_QZSS);
-  EXPECT_NEAR(sim.equilibrium().seat_Z_m, sim.model().seat_spring().Z0, 1e-9);
-  EXPECT_NEAR(sim.model().seat_spring().Z0, 0.1735, 5e-4);  // REFERENCE.md §1
+  EXPECT_NEAR(sim.equilibrium().seat_Z_m, sim.model().seat_spring().Z0_m, 1e-9);
+  EXPECT_NEAR(sim.model().seat_spring().Z0_m, 0.1735, 5e-4);  // REFERENCE.md §1
 }

@@ -1,0 +1,118 @@
+// The integrators of the roller plant (MODEL.md N1, N5) with the drum-soil contact-event search [N2], the
+// road and exciter inputs at the stage times, and the 1 kHz control-instant interface (sample, command).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "model.h"
+#include "params.h"
+#include "road.h"
+
+namespace plant {
+
+/// Integrates the model between the 1 ms control instants, generating the road as it goes. Two fixed-step
+/// integrators (sim.integrator, MODEL.md N1/N5): the reference classic RK4 at sim.step_s, and ETDRK4
+/// (Cox-Matthews exponential RK4) at the 1 ms control period, which advances the stiff linear part of the
+/// massless drum-soil elements exactly and is classic RK4 in every other state. Contact events are located
+/// by Illinois regula falsi on partial steps of the chosen integrator.
+class Simulator {
+ public:
+  Simulator(const Params &p, Seat seat);
+
+  const Model &model() const { return model_; }
+  const Equilibrium &equilibrium() const { return eq_; }
+  const State &state() const { return x_; }
+  State &mutable_state();  ///< (tests) direct access; drops the cached first RK4 stage
+  double time() const { return static_cast<double>(k_) * 1e-3; }
+  int64_t control_index() const { return k_; }
+  const SoilPhase *phases() const { return ph_; }
+  Road &road() { return road_; }
+
+  /// Sets the commanded C_semi for the next interval (N s/m); with tau = 0 it applies at once.
+  void set_command(double c_Nspm);
+  /// Samples the plant at the current control instant with the current command; call once per instant.
+  /// Returns the outputs, counts the end-stop impacts (stats()) and keeps the state derivative it computes
+  /// as the first stage of the next step (the same inputs: no re-evaluation).
+  Outputs sample();
+  /// Advances exactly 1 ms. Returns false (and sets *why) when a state leaves its physical bound.
+  bool step_1ms(std::string *why);
+
+  /// ETDRK4 coefficients of a component with linear part L (1/s) for the step h (s), MODEL.md N5; the
+  /// classic RK4 weights when L = 0.
+  struct EtdCoef {
+    double e2, q, e, f1, f2, f3;  ///< e^(Lh/2), h/2 phi1(Lh/2), e^(Lh), h f1, h f2, h f3 (Cox-Matthews)
+  };
+  static EtdCoef etd_coef(double L, double h);
+
+  /// Integration statistics.
+  struct Stats {
+    int64_t steps = 0, events = 0, event_evals = 0, hop_steps = 0, phase_steps = 0;
+    int64_t branch_events = 0;  ///< ETDRK4: located loading <-> unloading switches
+    double min_soil_force_N = 1e300;
+    int64_t stop_impacts = 0;        ///< 1 kHz samples entering an end-stop buffer [S7]
+    double stop_peak_force_N = 0.0;  ///< largest end-stop force at the 1 kHz samples, N
+    bool in_stop = false;            ///< the last sample was inside a buffer
+  };
+  const Stats &stats() const { return stats_; }
+  /// The fixed step of the integrator, s.
+  double step_s() const { return h_; }
+  Integrator integrator() const { return integrator_; }
+
+ private:
+  Model model_;
+  Road road_;
+  Equilibrium eq_;
+  State x_;
+  SoilPhase ph_[2];
+  int64_t k_ = 0;
+  int n_sub_;
+  double h_;
+  double c_cmd_ = 0.0;
+  Stats stats_;
+  double cache_t_ = -1e300;  ///< time of cache_in_ (inputs at the end of the last step)
+  Model::Inputs cache_in_{};
+  State k1_out_;             ///< f(x_, t_k) computed by sample(): the next step's first stage
+  bool k1_valid_ = false;    ///< k1_out_ belongs to the current x_, time, phases and command
+  std::vector<double> exc_cos_tau_, exc_sin_tau_;  ///< cos, sin(w j h/2), j = 0 .. 2 n_sub [X1]
+  double exc_sin_k_ = 0, exc_cos_k_ = 1;           ///< sin, cos(w t_k) at the current control instant
+  double exc_sin_next_ = 0;                        ///< sin(w t_k+1) (set at the start of step_1ms)
+  /// Road grid offsets of the regular stage times t_k + j h/2, j = 0 .. 2 n_sub (window ends and starts).
+  struct StageOffsets {
+    Road::GridOffset drum, drum_start, wheel, wheel_start;
+  };
+  std::vector<StageOffsets> stage_offsets_;
+  double wheel_delay_s_ = 0.0;   ///< wheelbase / speed, s [R5]
+  double drum_window_s_ = 0.0;   ///< drum contact-patch window, s [R6]
+  double wheel_window_s_ = 0.0;  ///< wheel contact-patch window, s [R6]
+  double inv_drum_window_ = 0.0, inv_wheel_window_ = 0.0;  ///< their inverses, 1/s
+  Integrator integrator_ = Integrator::Etdrk4;
+  bool etd_soil_ = false;         ///< the drum soil has massless elements (adam_kopf): ETDRK4 treats them
+  double soil_kps_h_ = 0.0, soil_kes_h_ = 0.0;  ///< k_ps, k_es per drum half, N/m
+  double soil_lam_ = 0.0;         ///< (k_ps + k_es)/c_es: decay rate of the excess force w in contact, 1/s
+  double soil_kappa_ = 0.0;       ///< k_es/c_es: recovery rate of the surface u in a hop, 1/s
+  double soil_eps_ces_ = 0.0;     ///< eps c_es = k_ps c_es/(k_ps + k_es) per half, N s/m
+
+  void inputs_at(double t, int j, Model::Inputs *in) const;
+  void inputs_cached(double t, int j, Model::Inputs *in);
+  void rk4(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1);
+  EtdCoef etd_contact_{}, etd_hop_{};  ///< of the regular 1 ms step (loading, hop)
+  struct EtdCache {
+    double h_s = -1.0;  ///< step of c, s (< 0: none yet)
+    EtdCoef c{};
+  };
+  EtdCache etd_partial_[2];  ///< last partial step's coefficients (loading, hop)
+  const EtdCoef &etd_coef_cached(bool contact, double h);
+  bool load_[2] = {true, true};  ///< ETDRK4: the drum half in contact is on its loading branch [D3a]
+  void drum_road_accel(double t, bool left_limit, double qdd[2]) const;
+  void etd4(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1);
+  void step(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1) {
+    if (integrator_ == Integrator::Rk4) rk4(x0, k1, t0, h, jm, je, x1);
+    else etd4(x0, k1, t0, h, jm, je, x1);
+  }
+  void advance(int i);
+  bool check_bounds(std::string *why) const;
+};
+
+}  // namespace plant
