@@ -220,6 +220,52 @@ def score(rows: list, limit_m: float, max_impacts: int | None = None, vdv_limit:
     return aw, g
 
 
+def bounds(cfg: dict, base_centres) -> tuple:
+    """(lower, upper) bounds of the GA vector: 25 rule indices 0..4, then the inner output centres in N*s/m."""
+    k = 3 if cfg["tune_out_centres"] else 0
+    return (np.array([0.0] * 25 + [base_centres[0]] * k), np.array([4.0] * 25 + [base_centres[4]] * k))
+
+
+def repair(X, tune: bool, base_centres) -> np.ndarray:
+    """GA vectors rounded to what they decode to (:func:`decode`): integer rules, spaced centres."""
+    X = np.array(X, dtype=float)
+    for row in X:
+        rules, centres = decode(row, tune, base_centres)
+        row[:25] = rules
+        if tune:
+            row[25:28] = centres[1:4]
+    return X
+
+
+def initial_population(cfg: dict, base_rules=None, base_centres=None) -> np.ndarray:
+    """The GA's seeded first generation: uniform in the bounds, candidate 0 = the baseline FCL, repaired."""
+    if base_rules is None or base_centres is None:
+        template = Path(cfg["fcl"]).read_text()
+        base_rules = fcl.flat(fcl.read_rules(template))
+        base_centres = fcl.read_out_centres(template)
+    tune = bool(cfg["tune_out_centres"])
+    xl, xu = bounds(cfg, base_centres)
+    rng = np.random.default_rng(cfg["seed"])
+    X0 = rng.uniform(xl, xu, size=(cfg["population"], xl.size))
+    X0[0, :25] = base_rules
+    if tune:
+        X0[0, 25:28] = base_centres[1:4]
+    return repair(X0, tune, base_centres)
+
+
+def generation_items(cfg: dict, X, salt: str) -> list:
+    """The ``(Run, id)`` items that evaluate the candidates ``X`` (one per candidate x scenario), in order.
+
+    Without ``tune_out_centres`` only; the bench uses it to time one generation's evaluation.
+    """
+    base_centres = fcl.read_out_centres(Path(cfg["fcl"]).read_text())
+    items = []
+    for x in X:
+        rules, centres = decode(x, bool(cfg["tune_out_centres"]), base_centres)
+        items += [(r, r.run_id(salt)) for r in scenario_runs(cfg, rules, centres)]
+    return items
+
+
 def fuzzygen(fcl_path: Path, out_dir: Path) -> subprocess.CompletedProcess:
     """Run ``tools/fuzzygen FCL --out-dir DIR --export-dir DIR`` (firmware tables + .fis/.fll into DIR, not over the checked-in ones)."""
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -277,8 +323,7 @@ def optimize(cfg: dict, out_dir, client=None, workers: int | None = None, schedu
     limit = float(cfg["travel_limit_m"])
     lims = (limit, cfg.get("max_end_stop_impacts"), cfg.get("vdv_limit_mps175"))
     n_var = 25 + (3 if tune else 0)
-    xl = np.array([0.0] * 25 + [base_centres[0]] * (3 if tune else 0))
-    xu = np.array([4.0] * 25 + [base_centres[4]] * (3 if tune else 0))
+    xl, xu = bounds(cfg, base_centres)
     history = []
 
     bar = tqdm(total=cfg["generations"], desc="optimize", unit="gen", disable=not progress, file=sys.stderr,
@@ -299,13 +344,7 @@ def optimize(cfg: dict, out_dir, client=None, workers: int | None = None, schedu
 
         class RoundRepair(Repair):
             def _do(self, problem, X, **kwargs):
-                X = np.array(X, dtype=float)
-                for row in X:
-                    rules, centres = decode(row, tune, base_centres)
-                    row[:25] = rules
-                    if tune:
-                        row[25:28] = centres[1:4]
-                return X
+                return repair(X, tune, base_centres)
 
         class RuleProblem(Problem):
             def __init__(self):
@@ -331,12 +370,7 @@ def optimize(cfg: dict, out_dir, client=None, workers: int | None = None, schedu
                 checked[key] = firmware_check(template, centres, out_dir / "partition_check")[0]
             return checked[key]
 
-        rng = np.random.default_rng(cfg["seed"])
-        X0 = rng.uniform(xl, xu, size=(cfg["population"], n_var))
-        X0[0, :25] = base_rules
-        if tune:
-            X0[0, 25:28] = base_centres[1:4]
-        X0 = RoundRepair()._do(None, X0)
+        X0 = initial_population(cfg, base_rules, base_centres)
 
         def callback(algorithm):
             opt = algorithm.opt[0]

@@ -20,6 +20,9 @@ from experiment_lib.spec import PARAMS, Run, format_value
 #: exit codes of roller_plant (plant contract)
 EXIT_TEXT = {2: "bad input", 3: "divergence"}
 
+#: file name of a run's plant record in its work folder
+RECORD_NAME = "plant.csv"
+
 
 def plant_command(run: Run, plant: str, out_csv: str) -> list:
     """The ``roller_plant`` argv for a run (transport ``plant``)."""
@@ -101,7 +104,7 @@ def execute(run: Run, run_id: str, plant: str | None = None, sil: str | None = N
         work = Path(tempfile.mkdtemp(prefix=f"seat-run-{run_id}-"))
     transport = p.get("transport", "plant")
     if transport == "plant":
-        csv = work / "plant.csv"
+        csv = work / RECORD_NAME
         cmd = plant_command(run, plant, str(csv))
     else:
         csv = work / "plant.csv"  # tools/sil writes DIR/plant.csv
