@@ -19,6 +19,7 @@ Units: accelerations in m/s^2, frequencies in Hz, times in s.  VDV in m/s^1.75.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -154,9 +155,16 @@ def weighting_sos(fs_hz: float, name: str = "Wk") -> np.ndarray:
     ValueError
         If `fs_hz` is below :func:`min_fs_hz`.
     """
-    w = _get(name)
     if not (fs_hz >= min_fs_hz(name)):
         raise ValueError(f"sample rate {fs_hz:g} Hz too low for {name} (needs >= {min_fs_hz(name):g} Hz)")
+    return _weighting_sos_designed(float(fs_hz), name).copy()
+
+
+@functools.lru_cache(maxsize=64)
+def _weighting_sos_designed(fs_hz: float, name: str) -> np.ndarray:
+    """:func:`weighting_sos` designed once per (sample rate, weighting): the design (polynomial algebra and
+    four bilinear transforms) costs more than filtering a minute of 1 kHz data. Read-only; callers get copies."""
+    w = _get(name)
     rows = []
     for b, a, wp in _sections_s(w):
         # bilinear with s = K (z-1)/(z+1), K = wp / tan(wp / (2 fs)): scipy's bilinear uses K = 2 fs_eff
@@ -164,7 +172,9 @@ def weighting_sos(fs_hz: float, name: str = "Wk") -> np.ndarray:
         bz, az = signal.bilinear(b, a, fs=fs_eff)
         bz = np.concatenate([np.zeros(3 - len(bz)), bz]) if len(bz) < 3 else bz
         rows.append(np.concatenate([bz / az[0], az / az[0]]))
-    return np.array(rows)
+    sos = np.array(rows)
+    sos.setflags(write=False)
+    return sos
 
 
 def _check_signal(x, what: str = "acceleration") -> np.ndarray:

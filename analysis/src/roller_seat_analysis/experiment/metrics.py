@@ -54,6 +54,28 @@ def sample_rate_hz(t_s: np.ndarray) -> float:
     return float(1.0 / np.median(np.diff(t_s)))
 
 
+def _weighted_stats(acc_mps2: np.ndarray, fs_hz: float, what: str):
+    """ISO 2631-1 Wk statistics (a_w, VDV, MTVV over 1 s, peak) of one record in one filter pass.
+
+    Parameters
+    ----------
+    acc_mps2 : ndarray
+        Acceleration, m/s^2 (finite, non-empty).
+    fs_hz : float
+        Sample rate, Hz.
+    what : str
+        Name of the signal in the error message.
+    """
+    from roller_seat_analysis import iso2631
+
+    a = np.asarray(acc_mps2, dtype=float)
+    if a.size == 0 or not np.all(np.isfinite(a)):
+        raise ValueError(f"{what} is empty or has a non-finite value")
+    st = iso2631.WeightedStats(fs_hz, "Wk", tau_s=1.0)
+    st.feed(a)
+    return st
+
+
 def metrics_from_columns(cols: dict, skip_s: float = 0.0, psd_resolution_hz: float = 0.1) -> dict:
     """The :data:`METRICS` of one run.
 
@@ -78,17 +100,20 @@ def metrics_from_columns(cols: dict, skip_s: float = 0.0, psd_resolution_hz: flo
     res = max(psd_resolution_hz, fs / len(acc)) if len(acc) else psd_resolution_hz
     f, pxx = spectral.psd(acc, fs, resolution_hz=res)
     f_pk, p_pk = spectral.peak(f, pxx, band=(0.5, 4.0))
-    a_w = float(iso2631.a_w(acc, fs, weighting="Wk"))
-    floor_a_w = float(iso2631.a_w(floor, fs, weighting="Wk"))
+    # one weighting pass per signal gives a_w, VDV, MTVV and the crest factor (the same numbers as
+    # iso2631.a_w/vdv/mtvv/crest_factor, which each filter the record again)
+    seat = _weighted_stats(acc, fs, "seat acceleration")
+    flo = _weighted_stats(floor, fs, "floor acceleration")
+    a_w, floor_a_w = float(seat.a_w), float(flo.a_w)
     out = {
         "a_w_mps2": a_w,
         "rms_mps2": float(iso2631.rms(acc)),
-        "vdv_mps175": float(iso2631.vdv(acc, fs)),
-        "mtvv_mps2": float(iso2631.mtvv(acc, fs)),
-        "crest": float(iso2631.crest_factor(acc, fs)),
+        "vdv_mps175": float(seat.vdv),
+        "mtvv_mps2": float(seat.mtvv),
+        "crest": float(seat.crest_factor),
         "psd_peak_hz": float(f_pk),
         "psd_peak_m2ps3": float(p_pk),
-        "seat_factor": float(iso2631.seat_factor(acc, floor, fs)) if floor_a_w > 0 else math.nan,
+        "seat_factor": a_w / floor_a_w if floor_a_w > 0 else math.nan,  # ISO 10326-1
         "floor_a_w_mps2": floor_a_w,
         "defl_max_abs_m": float(np.max(np.abs(defl))),
         "defl_p2p_m": float(np.max(defl) - np.min(defl)),

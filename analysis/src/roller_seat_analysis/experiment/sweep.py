@@ -38,8 +38,11 @@ LAST_COLS = ["wall_s", "exit_code", "plant_version", "error", "csv"]
 def dask_client(scheduler: str | None = None, workers: int | None = None):
     """A ``distributed.Client``: connected to ``scheduler`` if given, else on a fresh ``LocalCluster``.
 
-    The local cluster has ``workers`` processes (default: CPU count) with one thread each (every task
-    runs one single-threaded simulation), no dashboard, and is closed on exit.
+    The local cluster has ``workers`` workers (default: CPU count) with one thread each (every task runs
+    one single-threaded simulation), no dashboard, and is closed on exit. They are threads of this process,
+    not processes: a task spends its time waiting for the plant's own process, and the rest (reading the
+    record, the metrics) is NumPy; processes would cost their start, the toolkit's import in each, and
+    pickling every row back (``tools/bench sweep``).
     """
     import dask
     from dask.distributed import Client, LocalCluster
@@ -56,7 +59,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None):
     scratch = tempfile.mkdtemp(prefix="seat-dask-")
     try:
         with dask.config.set({"temporary-directory": scratch}):
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=False, dashboard_address=None,
                                    silence_logs=40, local_directory=scratch)
             client = Client(cluster)
             try:
@@ -82,11 +85,11 @@ def read_journal(path: Path) -> dict:
     return rows
 
 
-def _append(path: Path, row: dict) -> None:
-    with open(path, "a") as f:
-        f.write(json.dumps(row, sort_keys=True, allow_nan=True) + "\n")
-        f.flush()
-        os.fsync(f.fileno())
+def _append(f, row: dict) -> None:
+    """One journal line, handed to the OS at once (a crash of this process loses nothing; the file is
+    fsynced once at the end of the batch, not per run)."""
+    f.write(json.dumps(row, sort_keys=True, allow_nan=True) + "\n")
+    f.flush()
 
 
 def columns_of(rows: list) -> list:
@@ -136,7 +139,9 @@ def run_batch(client, items, journal: Path, plant: str, sil: str, keep_dir: str 
     """Run ``items`` (a list of ``(Run, id)``) on ``client``; runs with an ``ok`` row in ``journal`` are skipped.
 
     Every finished run is appended to the journal at once (so an interrupted batch resumes where it
-    stopped). Returns ``{id: row}`` for all items.
+    stopped). A run whose worker was lost while it ran (or held it) is run again by the scheduler; such
+    runs are named on stderr in one line, ``<desc>: retried after a lost worker: <label>; ...``.
+    Returns ``{id: row}`` for all items.
     """
     done = {k: v for k, v in read_journal(journal).items() if v.get("status") == "ok"}
     results = {i: done[i] for _, i in items if i in done}
@@ -155,20 +160,39 @@ def run_batch(client, items, journal: Path, plant: str, sil: str, keep_dir: str 
     for r, i in todo:
         f = client.submit(runner.execute, r, i, plant, sil, keep_dir, skip_s, key=f"run-{i}", pure=False)
         futs[f] = (r, i)
-    for f in as_completed(list(futs)):
-        r, i = futs[f]
-        try:
-            row = f.result()
-        except Exception as e:  # noqa: BLE001 - worker lost etc.: record, keep going
-            row = {"id": i, "label": r.label(), **dict(r.params), "status": "failed",
-                   "error": f"task: {type(e).__name__}: {e}"}
-        results[i] = row
-        _append(journal, row)
-        if bar is not None:
-            bar.update(1)
-            if row.get("status") != "ok":
-                bar.write(f"{desc}: run {r.label()} failed: {str(row.get('error', ''))[:300]}")
+    with open(journal, "a") as jf:
+        for f in as_completed(list(futs)):
+            r, i = futs[f]
+            try:
+                row = f.result()
+            except Exception as e:  # noqa: BLE001 - worker lost etc.: record, keep going
+                row = {"id": i, "label": r.label(), **dict(r.params), "status": "failed",
+                       "error": f"task: {type(e).__name__}: {e}"}
+            results[i] = row
+            _append(jf, row)
+            if bar is not None:
+                bar.update(1)
+                if row.get("status") != "ok":
+                    bar.write(f"{desc}: run {r.label()} failed: {str(row.get('error', ''))[:300]}")
+        os.fsync(jf.fileno())
+    retried = retried_runs(client, {f.key: r for f, (r, _) in futs.items()})
+    if retried:
+        print(f"{desc}: retried after a lost worker: " + "; ".join(r.label() for r in retried), file=sys.stderr)
     return results
+
+
+def retried_runs(client, runs_by_key: dict) -> list:
+    """The runs (values of ``runs_by_key``, in its order) the scheduler started again because the worker
+    that ran or held them was lost (its ``suspicious`` count). Their futures must still be held."""
+    def suspicious(dask_scheduler, keys):  # runs on the scheduler (pickled by value, no import needed there)
+        return [k for k in keys if k in dask_scheduler.tasks and dask_scheduler.tasks[k].suspicious > 0]
+
+    try:
+        keys = set(client.run_on_scheduler(suspicious, keys=list(runs_by_key)))
+    except Exception as e:  # noqa: BLE001 - the report is best effort; the runs themselves are recorded
+        print(f"retried runs unknown: the scheduler did not answer ({type(e).__name__}: {e})", file=sys.stderr)
+        return []
+    return [r for k, r in runs_by_key.items() if k in keys]
 
 
 def run_sweep(spec: Spec, out_dir, client=None, scheduler: str | None = None, workers: int | None = None,
