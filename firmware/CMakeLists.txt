@@ -6,20 +6,14 @@ add_library(seat_fw_flags INTERFACE)
 target_compile_options(seat_fw_flags INTERFACE
   $<$<COMPILE_LANGUAGE:C>:-Wconversion -Wsign-conversion -Wshadow -Wstrict-prototypes -Wmissing-prototypes>)
 
-foreach(sub core protocol app)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
-  endif()
-endforeach()
+add_subdirectory(core)
+add_subdirectory(protocol)
+add_subdirectory(app)
 
-# Platform ports: host for the SIL; the cross build picks its MCU/emulator ports.
+# Platform ports: host for the SIL; the cross build the MCU image and the emulator images.
 if(CMAKE_CROSSCOMPILING)
-  file(GLOB _ports LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/port/*)
-  foreach(p ${_ports})
-    if(NOT p MATCHES "/host$" AND EXISTS ${p}/CMakeLists.txt)
-      add_subdirectory(${p})
-    endif()
-  endforeach()
-elseif(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/port/host/CMakeLists.txt)
+  add_subdirectory(port/stm32f405)
+  add_subdirectory(port/mps2_an386)
+else()
   add_subdirectory(port/host)
 endif()

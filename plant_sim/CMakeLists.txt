@@ -1,18 +1,8 @@
-# The vibratory-roller plant (owner: PLANT). C++17 + Eigen, toml++, CLI11. MODEL.md documents the model.
-# Configures even when the firmware targets do not exist yet: the float controller needs fuzzy_ref, the
-# firmware controller seat_ecu_app + seat_protocol (each checked with if(TARGET ...)).
+# The vibratory-roller plant. C++17 + Eigen, toml++, CLI11. MODEL.md documents the model.
+# Controllers: "float" (fuzzy_ref), "firmware" (seat_ecu_app in-process), the bus controllers (seat_sil_bus).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(tomlplusplus QUIET)
-find_package(CLI11 QUIET)
-
-if(NOT TARGET fuzzy_ref)
-  message(WARNING "plant_sim: target fuzzy_ref missing; roller_plant not built")
-  return()
-endif()
-if(NOT TARGET tomlplusplus::tomlplusplus OR NOT TARGET CLI11::CLI11)
-  message(WARNING "plant_sim: toml++ or CLI11 missing (tools/bootstrap); roller_plant not built")
-  return()
-endif()
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
 
 # The built-in defaults: plant_sim/config/paper_roller.toml embedded as a string (re-configures on edit).
 set(_cfg ${CMAKE_CURRENT_SOURCE_DIR}/config/paper_roller.toml)
@@ -43,25 +33,10 @@ target_link_libraries(plant_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus
 # The physics is always optimised (also in the Debug/ASan builds) so the verification suite stays fast.
 # -O3 (not -ffast-math, no -march): IEEE operations unchanged, the CSVs are bit-identical to -O2 (checked).
 target_compile_options(plant_core PRIVATE -O3 -fno-math-errno)
-if(TARGET seat_protocol)
-  target_link_libraries(plant_core PUBLIC seat_protocol)
-  target_compile_definitions(plant_core PUBLIC PLANT_HAVE_PROTOCOL)
-endif()
-if(TARGET seat_ecu_app AND TARGET seat_protocol)
-  target_link_libraries(plant_core PUBLIC seat_ecu_app fuzzy_core)
-  target_compile_definitions(plant_core PUBLIC PLANT_HAVE_FIRMWARE)
-else()
-  message(STATUS "plant_sim: seat_ecu_app not available; --controller firmware disabled")
-endif()
-# Bus controllers (SIL engineer): plant_sim/src/controller_bus*.cpp define plant_make_bus_controller().
-file(GLOB _plant_bus_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/controller_bus*.cpp)
-if(_plant_bus_sources)
-  target_sources(plant_core PRIVATE ${_plant_bus_sources})
-  target_compile_definitions(plant_core PUBLIC PLANT_HAVE_BUS_CONTROLLERS)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/controller_bus.cmake)
-    include(${CMAKE_CURRENT_SOURCE_DIR}/src/controller_bus.cmake)  # extra links of the bus controllers
-  endif()
-endif()
+# The firmware controller (seat_ecu_app), the bus controllers (src/controller_bus.cpp: the SIL transports
+# and the firmware fingerprint sent in HELLO).
+target_sources(plant_core PRIVATE src/controller_bus.cpp)
+target_link_libraries(plant_core PUBLIC seat_protocol seat_ecu_app fuzzy_core seat_sil_bus seat_sil_fw_id)
 
 add_executable(roller_plant src/main.cpp)
 target_link_libraries(roller_plant PRIVATE plant_core CLI11::CLI11)

@@ -90,12 +90,14 @@ typedef enum seat_ecu_mode {
 // Frame type
 // ---------------------------------------------------------------------------------------------------------
 
-/// One classic CAN frame as the application sees it (platform drivers convert to/from their own type,
-/// e.g. Linux `struct can_frame`). `id` is the 11-bit identifier (no flags); `len` the DLC 0…8.
+/// The one classic CAN 2.0A data frame type of the project: the application, the SIL transports (LCM and
+/// SocketCAN, firmware/port/host/sil_bus.h) and the STM32F405 bxCAN driver (firmware/port/stm32f405/can_bxcan.h)
+/// all exchange this struct; only the drivers map it to their hardware or OS form (bxCAN mailbox registers,
+/// Linux `struct can_frame`, the LCM message types). No extended IDs, remote frames or CAN FD.
 typedef struct seat_can_frame {
-  uint32_t id;     ///< 11-bit standard identifier
-  uint8_t len;     ///< data length code, 0…8 (values > 8 are rejected by every decoder)
-  uint8_t data[8]; ///< payload; bytes ≥ len are ignored
+  uint32_t id;     ///< 11-bit standard identifier, 0…0x7FF (no flag bits)
+  uint8_t len;     ///< data length code = payload bytes, 0…8 (values > 8 are rejected by every decoder)
+  uint8_t data[8]; ///< payload, data[0] first on the wire; bytes ≥ len are ignored (drivers write them as 0)
 } seat_can_frame_t;
 
 // ---------------------------------------------------------------------------------------------------------

@@ -7,15 +7,12 @@
 
 extern "C" {
 #include "fuzzy_ref.h"
-#ifdef PLANT_HAVE_FIRMWARE
 #include "fuzzy_tables.h"
 #include "seat_ecu.h"
-#endif
 }
 
 namespace plant {
 
-#ifdef PLANT_HAVE_PROTOCOL
 void make_sensor_frame(const SensorSample &s, seat_can_frame_t *frame) {
   double um = std::round(s.seat_defl_m * 1e6);  // round half away from zero
   if (!(um <= SEAT_DEFLECTION_MAX_UM)) um = SEAT_DEFLECTION_MAX_UM;  // also catches NaN
@@ -24,7 +21,6 @@ void make_sensor_frame(const SensorSample &s, seat_can_frame_t *frame) {
   const uint8_t alive = static_cast<uint8_t>(static_cast<uint64_t>(s.k) % SEAT_E2E_COUNTER_MODULUS);
   seat_sensor_frame_build(frame, static_cast<int32_t>(um), seq, alive);
 }
-#endif
 
 namespace {
 
@@ -48,7 +44,6 @@ class FloatController : public Controller {
   fuzzy_ref_spec_t spec_;
 };
 
-#ifdef PLANT_HAVE_FIRMWARE
 /// The ECU application linked in-process: it receives the quantised SEAT_SENSOR frame, ticks once, and its
 /// SEAT_DAMPER_CMD frame is decoded (E2E-checked) exactly as a bus plant would.
 class FirmwareController : public Controller {
@@ -114,18 +109,13 @@ class FirmwareController : public Controller {
   }
   static void damper_set(void *, uint16_t) {}  // the command is taken from the frame, as on the bus
 };
-#endif
 
 }  // namespace
 
 bool controller_name_known(const std::string &name) {
   if (name == "float") return true;
-#ifdef PLANT_HAVE_FIRMWARE
   if (name == "firmware") return true;
-#endif
-#ifdef PLANT_HAVE_BUS_CONTROLLERS
   if (plant_bus_controller_name_known(name)) return true;
-#endif
   return false;
 }
 
@@ -147,10 +137,7 @@ std::unique_ptr<Controller> make_controller(const std::string &name, const Contr
     }
     return std::make_unique<FloatController>(spec);
   }
-#ifdef PLANT_HAVE_FIRMWARE
   if (name == "firmware") return std::make_unique<FirmwareController>();
-#endif
-#ifdef PLANT_HAVE_BUS_CONTROLLERS
   {
     std::string e;
     auto c = plant_make_bus_controller(name, opt, &e);
@@ -160,17 +147,7 @@ std::unique_ptr<Controller> make_controller(const std::string &name, const Contr
       return nullptr;
     }
   }
-#endif
-  *err = "unknown controller '" + name + "' (allowed: float" +
-#ifdef PLANT_HAVE_FIRMWARE
-         std::string(", firmware") +
-#else
-         std::string(" (firmware not built: seat_ecu_app missing)") +
-#endif
-#ifdef PLANT_HAVE_BUS_CONTROLLERS
-         std::string(", lcm[:URL], socketcan:IFACE") +
-#endif
-         ")";
+  *err = "unknown controller '" + name + "' (allowed: float, firmware, lcm[:URL], socketcan:IFACE)";
   return nullptr;
 }
 

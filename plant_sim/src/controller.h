@@ -1,6 +1,6 @@
 // The plant's controller interface: where the semi-active damping command comes from.
 //
-// Contract (the SIL engineer adds bus controllers behind it, e.g. plant_sim/src/controller_bus*.cpp):
+// Contract (the bus controllers behind it: plant_sim/src/controller_bus.cpp):
 //  * The plant calls `step()` exactly once per 1 ms control instant k (t_k = k * 1 ms, k = 0, 1, ...), in
 //    order, with the TRUE seat deflection and rate at t_k (`SensorSample`). A controller that models a
 //    real sensor must quantise it itself; `make_sensor_frame()` builds the exact SEAT_SENSOR frame the
@@ -12,8 +12,8 @@
 //    (text) recorded in the run's meta file (spec hash, counters, misses ...).
 //  * Deterministic controllers give bit-identical outputs for the same inputs.
 //
-// Controllers are created by name with `make_controller()`: "float", "firmware"; a bus build registers
-// more names (lcm[:URL], socketcan:IFACE) through `plant_make_bus_controller()` (see below).
+// Controllers are created by name with `make_controller()`: "float", "firmware",
+// "lcm[:URL]", "socketcan:IFACE" (through `plant_make_bus_controller()`, see below).
 #pragma once
 
 #include <cstdint>
@@ -22,11 +22,9 @@
 
 #include "params.h"
 
-#ifdef PLANT_HAVE_PROTOCOL
 extern "C" {
 #include "seat_protocol.h"
 }
-#endif
 
 namespace plant {
 
@@ -40,11 +38,9 @@ struct SensorSample {
   double seat_rate_mps;   ///< its time derivative, m/s (only the idealised controller may use it)
 };
 
-#ifdef PLANT_HAVE_PROTOCOL
 /// Quantises the deflection to the SEAT_SENSOR LSB (1 um, round half away from zero, saturated to
 /// +-200 000 um) and builds the E2E-protected frame: SampleSeq = k mod 65536, AliveCounter = k mod 15.
 void make_sensor_frame(const SensorSample &s, seat_can_frame_t *frame);
-#endif
 
 class Controller {
  public:
@@ -78,13 +74,10 @@ bool controller_name_known(const std::string &name);
 
 }  // namespace plant
 
-// Hook for bus controllers: when plant_sim/src/controller_bus*.cpp exist, CMake compiles them in and
-// defines PLANT_HAVE_BUS_CONTROLLERS; they must define this function. It returns nullptr when `name` is
-// not one of theirs (then *err is left empty) or on error (then *err says why).
-#ifdef PLANT_HAVE_BUS_CONTROLLERS
+// The bus controllers (plant_sim/src/controller_bus.cpp). Returns nullptr when `name` is not one of theirs
+// (then *err is left empty) or on error (then *err says why).
 std::unique_ptr<plant::Controller> plant_make_bus_controller(const std::string &name,
                                                              const plant::ControllerOptions &opt,
                                                              std::string *err);
 /// True for names the bus controllers accept (e.g. "lcm", "lcm:udpm://...", "socketcan:vcan0").
 bool plant_bus_controller_name_known(const std::string &name);
-#endif

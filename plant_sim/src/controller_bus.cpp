@@ -1,4 +1,4 @@
-// Bus controllers (owner: SIL engineer): `--controller lcm[:URL]` and `--controller socketcan:IFACE`.
+// Bus controllers: `--controller lcm[:URL]` and `--controller socketcan:IFACE`.
 //
 // The ECU runs as its own process (`seat_ecu_sil`, firmware/port/host); this controller is the plant's end of
 // the bus. All transport logic lives in firmware/port/host/sil_link.{h,c} (shared with the transport probe):
@@ -25,15 +25,11 @@
 #include "controller.h"
 #include "model.h"
 
-#ifdef PLANT_HAVE_SIL_BUS
 extern "C" {
 #include "seat_lcm_plant_state.h"
 #include "sil_link.h"
-#ifdef PLANT_HAVE_SIL_FW_ID
 #include "sil_fw_id.h"
-#endif
 }
-#endif
 
 namespace {
 
@@ -41,7 +37,6 @@ bool is_bus_name(const std::string &name) {
   return name == "lcm" || name.rfind("lcm:", 0) == 0 || (name.rfind("socketcan:", 0) == 0 && name.size() > 10);
 }
 
-#ifdef PLANT_HAVE_SIL_BUS
 class BusController : public plant::Controller {
  public:
   BusController(const std::string &spec, const plant::ControllerOptions &opt) : spec_(spec) {
@@ -53,9 +48,7 @@ class BusController : public plant::Controller {
     o.realtime = opt.realtime ? 1 : 0;
     o.hello_timeout_ms = 20000;
     o.ack_timeout_ms = 30000;  // lockstep: ECU gone after 30 s of silence (SYNC re-sent every 250 ms meanwhile)
-#ifdef PLANT_HAVE_SIL_FW_ID
     o.fw_id = sil_fw_id(nullptr);  // the firmware of this binary's --controller firmware (the bit-identity reference)
-#endif
     char err[512] = "";
     link_ = sil_link_open(&o, err, sizeof err);
     if (!link_) throw std::invalid_argument(err);
@@ -123,7 +116,6 @@ class BusController : public plant::Controller {
   int64_t k_ = 0;
   uint64_t publish_errors_ = 0;
 };
-#endif
 
 }  // namespace
 
@@ -132,16 +124,10 @@ bool plant_bus_controller_name_known(const std::string &name) { return is_bus_na
 std::unique_ptr<plant::Controller> plant_make_bus_controller(const std::string &name,
                                                              const plant::ControllerOptions &opt, std::string *err) {
   if (!is_bus_name(name)) return nullptr;
-#ifdef PLANT_HAVE_SIL_BUS
   try {
     return std::make_unique<BusController>(name, opt);
   } catch (const std::exception &e) {
     *err = e.what();
     return nullptr;
   }
-#else
-  (void)opt;
-  *err = "bus controllers not built (LCM / firmware/port/host missing: run tools/bootstrap)";
-  return nullptr;
-#endif
 }

@@ -1,7 +1,4 @@
 # Plant verification suite (owner: PLANT). GoogleTest, compiled with -O2 (also in Debug/ASan) to stay fast.
-if(NOT TARGET plant_core)
-  return()
-endif()
 add_executable(plant_tests
   wk.cpp test_wk.cpp test_static.cpp test_modes.cpp test_energy.cpp test_qzss.cpp test_road.cpp
   test_soil.cpp test_convergence.cpp test_cli.cpp test_csv_format.cpp test_end_stops.cpp test_integrator.cpp)
@@ -10,10 +7,8 @@ target_include_directories(plant_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(plant_tests PRIVATE -O2)
 target_compile_definitions(plant_tests PRIVATE PLANT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                PLANT_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
-if(TARGET roller_plant)
-  add_dependencies(plant_tests roller_plant)
-  target_compile_definitions(plant_tests PRIVATE ROLLER_PLANT_BIN="$<TARGET_FILE:roller_plant>")
-endif()
+add_dependencies(plant_tests roller_plant)
+target_compile_definitions(plant_tests PRIVATE ROLLER_PLANT_BIN="$<TARGET_FILE:roller_plant>")
 # Suites named Long* are the long-record verifications (minutes of simulation): label `long`, run by tools/test
 # after everything else and alone (RUN_SERIAL), each within its budget (TIMEOUT; measured 122 s for the
 # paper-point convergence on a quiet fast machine, 325 s on a slow loaded one).

@@ -178,7 +178,6 @@ TEST(Determinism, OutputsDoNotChangeTheTrajectory) {
   EXPECT_GT(a.stats().events, 100);  // the drum hopped: the event path was exercised
 }
 
-#ifdef PLANT_HAVE_FIRMWARE
 TEST(Controllers, FirmwareCloseToFloatButNotIdentical) {
   // MODEL.md section 6 documents the gap: 1 um sensor LSB, the 20 Hz filtered differentiator instead of the
   // true rate, the Q12.4 output, the 50 ms INIT phase at the failsafe 800 N s/m.
@@ -201,7 +200,6 @@ TEST(Controllers, FirmwareSeesQuantisedFrames) {
   EXPECT_EQ(m.sample_seq, uint16_t(70000 & 0xFFFF));
   EXPECT_EQ(m.alive_counter, 70000 % 15);
 }
-#endif
 
 TEST(Controllers, FloatSpecOverride) {
   // all rules -> S: the centroid of the full S shoulder (100 .. 400 N s/m, right angle at 100) = 200

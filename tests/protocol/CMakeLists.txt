@@ -4,12 +4,10 @@ target_link_libraries(test_protocol PRIVATE seat_protocol GTest::gtest_main)
 target_include_directories(test_protocol PRIVATE ${PROJECT_SOURCE_DIR}/firmware/protocol)
 gtest_discover_tests(test_protocol TEST_PREFIX "" DISCOVERY_TIMEOUT 60)
 
-if(TARGET seat_lcm_cpp)
-  add_executable(test_lcm_can test_lcm_can.cpp)
-  target_link_libraries(test_lcm_can PRIVATE seat_protocol seat_lcm_cpp seat_lcm_c GTest::gtest_main)
-  target_include_directories(test_lcm_can PRIVATE ${PROJECT_SOURCE_DIR}/firmware/protocol)
-  gtest_discover_tests(test_lcm_can TEST_PREFIX "" DISCOVERY_TIMEOUT 60)
-endif()
+add_executable(test_lcm_can test_lcm_can.cpp)
+target_link_libraries(test_lcm_can PRIVATE seat_protocol seat_lcm_cpp seat_lcm_c GTest::gtest_main)
+target_include_directories(test_lcm_can PRIVATE ${PROJECT_SOURCE_DIR}/firmware/protocol)
+gtest_discover_tests(test_lcm_can TEST_PREFIX "" DISCOVERY_TIMEOUT 60)
 
 # Test helper: C-built frames in candump format for the Python checks.
 add_executable(seat_frame_tool seat_frame_tool.c)

@@ -1,20 +1,18 @@
 # SIL tests: the plant (or the transport probe) and seat_ecu_sil as two processes over LCM and vcan0.
 # All drive tools/sil; the vcan ones run in a QEMU guest when the host kernel has no vcan (tools/vcan_vm).
 # They share one RESOURCE_LOCK: lockstep speed and realtime jitter must not fight each other for 2 cores.
-if(NOT TARGET seat_ecu_sil OR NOT TARGET seat_sil_probe)
-  message(STATUS "tests/sil: seat_ecu_sil not built (LCM or the ECU app missing); SIL tests skipped")
-  return()
-endif()
+# seat_ecu_sil with the test hooks (firmware/port/host/sil_ecu_hooks.h): lost/late frames, another firmware.
+set(_host ${CMAKE_SOURCE_DIR}/firmware/port/host)
+add_executable(seat_ecu_sil_test ${_host}/seat_ecu_sil.c sil_ecu_hooks_test.c)
+target_include_directories(seat_ecu_sil_test PRIVATE ${_host})
+target_link_libraries(seat_ecu_sil_test PRIVATE seat_ecu_app seat_sil_bus seat_sil_fw_id seat_fw_flags)
+set_target_properties(seat_ecu_sil_test PROPERTIES BUILD_RPATH "$<TARGET_FILE_DIR:lcm>")
 
 set(_sil ${CMAKE_SOURCE_DIR}/tools/sil)
 set(_py ${SEAT_PYTHON})
 set(_out ${CMAKE_BINARY_DIR}/sil-tests)
 set(_b --build ${CMAKE_BINARY_DIR})
-if(TARGET roller_plant)
-  set(_plant roller)
-else()
-  set(_plant probe)  # until the plant's bus controller exists: the synthetic sensor + in-process comparison
-endif()
+set(_plant roller)
 
 function(sil_test name)
   cmake_parse_arguments(T "" "TIMEOUT;LABELS" "COMMAND;SETUP;REQUIRES" ${ARGN})
@@ -33,7 +31,7 @@ function(sil_test name)
   endif()
 endfunction()
 
-# CLI edges: --help exits 0 everywhere; bad arguments (every --inject defect of issue 14) exit 2 with one
+# CLI edges: --help exits 0 everywhere; bad arguments (every defect of an --inject spec) exit 2 with one
 # line before anything starts, nothing created or changed.
 sil_test(SIL.Cli COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.py ${_b} --out ${_out}/cli TIMEOUT 300)
 
@@ -43,6 +41,9 @@ sil_test(SIL.LcmProbeLockstep COMMAND ${_py} ${_sil} --bus lcm --seat sas --plan
 
 # Clean shutdown on SIGTERM/SIGINT, plant-gone timeout without busy wait, no orphans after Ctrl-C.
 sil_test(SIL.Lifecycle COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/check_lifecycle.py ${_b} --out ${_out}/lifecycle)
+
+# --stats parses with Python's json, has exactly the documented members, and counts what the run did.
+sil_test(SIL.EcuStatsJson COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/check_ecu_stats.py ${_b} --out ${_out}/ecu_stats)
 
 # Realtime smoke, the one live realtime run: 2 s, clean exit, the ECU's wake-up log judged against the
 # machine's own timer baseline measured in the same run (tools/sil_timer.py): no burst, no busy-wait, no
@@ -64,40 +65,33 @@ foreach(fault drop corrupt dup reorder silence delay)
            ${_b} --plant ${_plant} --out ${_out}/faults REQUIRES sil_faultfree)
 endforeach()
 
-if(TARGET roller_plant)
-  # Determinism: 10 s of sas_qzss in lockstep over LCM is bit-identical to --controller firmware.
-  sil_test(SIL.LcmLockstepBitIdentical COMMAND ${_py} ${_sil} --bus lcm --seat sas_qzss --duration 10 --seed 3
-           --reference --require-identical ${_b} --out ${_out}/lcm_lockstep SETUP sil_lcm_run)
-  # Lockstep integrity: a stale/different ECU firmware is named, a lost CMD is retransmitted, a late frame
-  # waited for (both still bit-identical), a lost frame fails loudly (tests/sil/check_lockstep_integrity.py).
-  sil_test(SIL.LockstepIntegrity COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/check_lockstep_integrity.py ${_b}
-           --out ${_out}/integrity)
-  # The same over vcan0 (in the VM here): the reference runs in the same guest (REFERENCE.md §7: guest libm).
-  # ASan/UBSan builds: the instrumented plant under QEMU TCG would take minutes, so the asan preset runs
-  # the transport probe over vcan0 instead (the ASan'd seat_ecu_sil and sil_link still run in the guest).
-  if(NOT SEAT_SANITIZE)
-    sil_test(SIL.VcanLockstepBitIdentical COMMAND ${_py} ${_sil} --bus vcan --seat sas_qzss --duration 10 --seed 3
-             --reference --require-identical ${_b} --out ${_out}/vcan_lockstep TIMEOUT 300 LABELS vm
-             SETUP sil_vcan_run)
-    # cantools decodes 100 % of that run's candump log (contract + harness frames, generated/seat_ecu_sil.dbc).
-    sil_test(SIL.BusLogDecodes.vcan COMMAND ${_py} ${CMAKE_SOURCE_DIR}/tests/protocol/sil_log_check.py
-             ${_out}/vcan_lockstep/bus.candump.log REQUIRES sil_vcan_run LABELS vm)
-  else()
-    sil_test(SIL.VcanProbeLockstep COMMAND ${_py} ${_sil} --bus vcan --seat sas --plant probe --duration 5 ${_b}
-             --out ${_out}/vcan_probe TIMEOUT 300 LABELS vm)
-  endif()
-  # lcm.EventLog + the generated types (seat_lcm.*, sil_step_t) decode 100 % of the LCM run's bus log.
-  sil_test(SIL.BusLogDecodes.lcm COMMAND ${_py} ${CMAKE_SOURCE_DIR}/tests/protocol/sil_log_check.py
-           ${_out}/lcm_lockstep/bus.lcmlog REQUIRES sil_lcm_run)
-  # a_w gate on the SIL run's plant log (the analysis package's CI check).
-  if(EXISTS ${CMAKE_SOURCE_DIR}/.venv/bin/seat-analysis)
-    sil_test(SIL.AwGate COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/aw_gate.py ${_b} --sil-dir ${_out}/lcm_lockstep
-             --seat sas_qzss --duration 10 --seed 3 REQUIRES sil_lcm_run)
-  endif()
+# Determinism: 10 s of sas_qzss in lockstep over LCM is bit-identical to --controller firmware.
+sil_test(SIL.LcmLockstepBitIdentical COMMAND ${_py} ${_sil} --bus lcm --seat sas_qzss --duration 10 --seed 3
+         --reference --require-identical ${_b} --out ${_out}/lcm_lockstep SETUP sil_lcm_run)
+# Lockstep integrity: a stale/different ECU firmware is named, a lost CMD is retransmitted, a late frame
+# waited for (both still bit-identical), a lost frame fails loudly (tests/sil/check_lockstep_integrity.py).
+sil_test(SIL.LockstepIntegrity COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/check_lockstep_integrity.py ${_b}
+         --out ${_out}/integrity)
+# The same over vcan0 (in the VM here): the reference runs in the same guest (REFERENCE.md §7: guest libm).
+# ASan/UBSan builds: the instrumented plant under QEMU TCG would take minutes, so the asan preset runs
+# the transport probe over vcan0 instead (the ASan'd seat_ecu_sil and sil_link still run in the guest).
+if(NOT SEAT_SANITIZE)
+  sil_test(SIL.VcanLockstepBitIdentical COMMAND ${_py} ${_sil} --bus vcan --seat sas_qzss --duration 10 --seed 3
+           --reference --require-identical ${_b} --out ${_out}/vcan_lockstep TIMEOUT 300 LABELS vm
+           SETUP sil_vcan_run)
+  # cantools decodes 100 % of that run's candump log (contract + harness frames, generated/seat_ecu_sil.dbc).
+  sil_test(SIL.BusLogDecodes.vcan COMMAND ${_py} ${CMAKE_SOURCE_DIR}/tests/protocol/sil_log_check.py
+           ${_out}/vcan_lockstep/bus.candump.log REQUIRES sil_vcan_run LABELS vm)
 else()
-  sil_test(SIL.VcanProbeLockstep COMMAND ${_py} ${_sil} --bus vcan --seat sas --plant probe --duration 10 ${_b}
+  sil_test(SIL.VcanProbeLockstep COMMAND ${_py} ${_sil} --bus vcan --seat sas --plant probe --duration 5 ${_b}
            --out ${_out}/vcan_probe TIMEOUT 300 LABELS vm)
 endif()
+# lcm.EventLog + the generated types (seat_lcm.*, sil_step_t) decode 100 % of the LCM run's bus log.
+sil_test(SIL.BusLogDecodes.lcm COMMAND ${_py} ${CMAKE_SOURCE_DIR}/tests/protocol/sil_log_check.py
+         ${_out}/lcm_lockstep/bus.lcmlog REQUIRES sil_lcm_run)
+# a_w gate on the SIL run's plant log (the analysis package's CI check).
+sil_test(SIL.AwGate COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/aw_gate.py ${_b} --sil-dir ${_out}/lcm_lockstep
+         --seat sas_qzss --duration 10 --seed 3 REQUIRES sil_lcm_run)
 
 # Realtime jitter is measured against the wall clock: run it alone, not beside other ctest jobs.
 set_tests_properties(SIL.LcmRealtimeSmoke SIL.TimerBaselineInvariants PROPERTIES RUN_SERIAL TRUE)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""ctest SIL.Cli: the command-line edges of the SIL tools (issue 14, items 7 and 14).
+"""ctest SIL.Cli: the command-line edges of the SIL tools.
 
 Usage: check_cli.py --build DIR --out DIR
 
@@ -143,6 +143,15 @@ def main():
         ([bin_("seat_ecu_sil"), "--check-inject", "drop=2"], "--inject: drop='2' is not a probability"),
         ([bin_("seat_ecu_sil"), "--check-inject", "from=2,until=1"], "must be after"),
         ([bin_("seat_ecu_sil"), "--bogus"], "unknown or incomplete argument '--bogus'"),
+        # the production binary has no test hooks; its test build checks their values
+        ([bin_("seat_ecu_sil"), "--bus", "lcm", "--test-lose-tx-step", "5"],
+         "unknown or incomplete argument '--test-lose-tx-step'"),
+        ([bin_("seat_ecu_sil"), "--bus", "lcm", "--test-ec-cutoff-dhz", "150"],
+         "unknown or incomplete argument '--test-ec-cutoff-dhz'"),
+        ([bin_("seat_ecu_sil_test"), "--bus", "lcm", "--test-lose-rx-frame", "-1"],
+         "--test-lose-rx-frame '-1' not an integer in [0, "),
+        ([bin_("seat_ecu_sil_test"), "--bus", "lcm", "--test-ec-cutoff-dhz", "0"],
+         "--test-ec-cutoff-dhz '0' not an integer in [1, 5000]"),
         ([bin_("seat_sil_probe"), "--bus", "lcm", "--steps", "abc"], "--steps 'abc': expected an integer"),
         ([bin_("seat_sil_probe"), "--bus", "lcm", "--steps", "0"], "--steps '0'"),
         ([bin_("seat_sil_probe"), "--bus", "lcm", "--seed", "-3"], "--seed '-3': expected a non-negative"),

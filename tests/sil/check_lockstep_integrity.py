@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Lockstep integrity over LCM: nothing an OS (or a stale binary) does may make a run silently differ.
 
-Each case runs tools/sil (2 s of sas_qzss, --reference --require-identical) with a test hook of
-seat_ecu_sil that emulates the fault, and checks the outcome against what the protocol promises
+Each case runs tools/sil (2 s of sas_qzss, --reference --require-identical) with seat_ecu_sil_test (the
+test build of seat_ecu_sil) and the one of its test hooks (tests/sil/sil_ecu_hooks_test.c) that emulates
+the fault, and checks the outcome against what the protocol promises
 (firmware/port/host/sil_bus.h, "Lockstep integrity"):
 
   fw_mismatch  the ECU runs other firmware (a different differentiator cut-off, as a stale binary would):
@@ -29,7 +30,8 @@ CASES = {
 
 def run(build, out, ecu_args):
     cmd = [sys.executable, os.path.join(TOP, "tools", "sil"), "--bus", "lcm", "--seat", "sas_qzss",
-           "--duration", "2", "--seed", "3", "--reference", "--require-identical", "--build", build, "--out", out]
+           "--duration", "2", "--seed", "3", "--reference", "--require-identical", "--build", build, "--out", out,
+           "--ecu-bin=seat_ecu_sil_test"]
     for x in ecu_args:
         cmd.append(f"--ecu-arg={x}")
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)

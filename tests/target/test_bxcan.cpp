@@ -38,8 +38,8 @@ BitTiming decode_btr(uint32_t btr, double apb1_hz) {  // RM0090 §32.7.7 / §32.
   return {apb1_hz / (brp * tq), double(1u + ts1) / tq, sjw};
 }
 
-bxcan_frame_t frame(uint32_t id, uint8_t first) {
-  bxcan_frame_t f{};
+seat_can_frame_t frame(uint32_t id, uint8_t first) {
+  seat_can_frame_t f{};
   f.id = id;
   f.len = 8;
   for (int i = 0; i < 8; ++i) f.data[i] = uint8_t(first + i);
@@ -99,7 +99,7 @@ TEST_F(Bxcan, FiveIdsUseTwoFilterBanks) {
 
 TEST_F(Bxcan, SendLoadsTheMailboxNamedByTsrCode) {
   can.TSR = CAN_TSR_TME_ALL | (2u << CAN_TSR_CODE_SHIFT);  // all empty, next = mailbox 2
-  const bxcan_frame_t f = frame(SEAT_CAN_ID_DAMPER_CMD, 0x10);
+  const seat_can_frame_t f = frame(SEAT_CAN_ID_DAMPER_CMD, 0x10);
   ASSERT_EQ(can_send(&f), 0);
   EXPECT_EQ(can.TX[2].TIR, (0x101u << 21) | CAN_TIR_TXRQ);
   EXPECT_EQ(can.TX[2].TDTR & 0xFu, 8u);
@@ -108,13 +108,26 @@ TEST_F(Bxcan, SendLoadsTheMailboxNamedByTsrCode) {
   EXPECT_EQ(can_stats()->tx_frames, 1u);
 }
 
+TEST_F(Bxcan, SendWritesOnlyTheDlcFieldOfTdtrClampedToEight) {
+  // RM0090 §32.9.3 CAN_TDTxR: DLC in bits 3:0, TGT (time stamp in the frame) in bit 8, TIME in 31:16.
+  // seat_can_frame_t.len is 0..8; a larger value must not spill into TGT or TIME.
+  can.TSR = CAN_TSR_TME_ALL | (0u << CAN_TSR_CODE_SHIFT);
+  seat_can_frame_t f = frame(SEAT_CAN_ID_DAMPER_CMD, 0);
+  f.len = 3;
+  ASSERT_EQ(can_send(&f), 0);
+  EXPECT_EQ(can.TX[0].TDTR, 3u);
+  f.len = 0x1F;  // written raw: DLC 15 and the reserved bit 4
+  ASSERT_EQ(can_send(&f), 0);
+  EXPECT_EQ(can.TX[0].TDTR, 8u);
+}
+
 TEST_F(Bxcan, QueueWhenMailboxesBusyRefillFromTxInterruptRefuseWhenFull) {
   can.TSR = 0;  // all three mailboxes busy
   for (uint8_t i = 0; i < 4; ++i) {
-    const bxcan_frame_t f = frame(0x300, uint8_t(16 * i));
+    const seat_can_frame_t f = frame(0x300, uint8_t(16 * i));
     ASSERT_EQ(can_send(&f), 0) << i;
   }
-  const bxcan_frame_t extra = frame(0x301, 0);
+  const seat_can_frame_t extra = frame(0x301, 0);
   EXPECT_EQ(can_send(&extra), -1);
   EXPECT_EQ(can_stats()->tx_dropped, 1u);
   EXPECT_EQ(can_stats()->tx_frames, 0u);
@@ -138,7 +151,7 @@ TEST_F(Bxcan, QueueWhenMailboxesBusyRefillFromTxInterruptRefuseWhenFull) {
 
 TEST_F(Bxcan, BusOffAbortsMailboxesFlushesQueueAndCounts) {
   can.TSR = 0;
-  const bxcan_frame_t f = frame(0x101, 0);
+  const seat_can_frame_t f = frame(0x101, 0);
   ASSERT_EQ(can_send(&f), 0);
   ASSERT_EQ(can_send(&f), 0);
   can.ESR = CAN_ESR_BOFF;
@@ -159,7 +172,7 @@ TEST_F(Bxcan, BusOffAbortsMailboxesFlushesQueueAndCounts) {
 }
 
 TEST_F(Bxcan, ReceiveCopiesDataFramesAndCountsOverruns) {
-  bxcan_frame_t out;
+  seat_can_frame_t out;
   EXPECT_FALSE(can_poll_rx(&out));
   can.RX[0].RIR = 0x100u << 21;
   can.RX[0].RDTR = 8u;

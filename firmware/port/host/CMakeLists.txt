@@ -1,19 +1,7 @@
 # Host port: the SIL transports (seat_sil_bus, also linked by the plant's bus controller) and the ECU as a
 # host process (seat_ecu_sil). LCM comes from the pinned PyPI wheel in .venv (REFERENCE.md §6).
 
-# --- LCM from the .venv wheel ----------------------------------------------------------------------------
-if(NOT TARGET lcm)
-  file(GLOB _lcm_cfg_dirs "${CMAKE_SOURCE_DIR}/.venv/lib/python3*/site-packages/lib/lcm/cmake")
-  find_package(lcm CONFIG QUIET GLOBAL HINTS ${_lcm_cfg_dirs})
-endif()
-if(NOT TARGET lcm)
-  message(WARNING "host port: LCM not found (run tools/bootstrap: lcm wheel in .venv); SIL targets skipped")
-  return()
-endif()
-if(NOT TARGET seat_protocol OR NOT TARGET seat_lcm_c)
-  message(STATUS "host port: seat_protocol / seat_lcm_c not defined yet; SIL targets skipped")
-  return()
-endif()
+# LCM (the .venv wheel) is found by firmware/protocol/CMakeLists.txt.
 get_target_property(_lcm_gen lcm-gen LOCATION)
 
 # --- the harness clock type (not part of the wire contract), generated at build time ---------------------
@@ -42,17 +30,15 @@ target_link_libraries(seat_sil_lcm_rec PRIVATE lcm seat_fw_flags)
 set_target_properties(seat_sil_lcm_rec PROPERTIES BUILD_RPATH "$<TARGET_FILE_DIR:lcm>")
 
 # --- the ECU as a host process ---------------------------------------------------------------------------
-if(NOT TARGET seat_ecu_app)
-  message(STATUS "host port: seat_ecu_app not defined yet; seat_ecu_sil skipped")
-  return()
-endif()
 # The firmware fingerprint exchanged in HELLO (sil_fw_id.h): links the app it fingerprints.
 add_library(seat_sil_fw_id STATIC sil_fw_id.c)
 target_include_directories(seat_sil_fw_id PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(seat_sil_fw_id PUBLIC seat_ecu_app PRIVATE seat_fw_flags)
 set_target_properties(seat_sil_fw_id PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_executable(seat_ecu_sil seat_ecu_sil.c)
+# The production binary: no test hooks (sil_ecu_hooks_none.c). Its test build, seat_ecu_sil_test, is defined
+# in tests/sil/CMakeLists.txt from the same seat_ecu_sil.c.
+add_executable(seat_ecu_sil seat_ecu_sil.c sil_ecu_hooks_none.c)
 target_link_libraries(seat_ecu_sil PRIVATE seat_ecu_app seat_sil_bus seat_sil_fw_id seat_fw_flags)
 set_target_properties(seat_ecu_sil PROPERTIES BUILD_RPATH "$<TARGET_FILE_DIR:lcm>")
 

@@ -32,8 +32,8 @@ int64_t sil_now_ns(void) {
     return (int64_t)ts.tv_sec * 1000000000LL + (int64_t)ts.tv_nsec;
 }
 
-sil_frame_t sil_frame_step(uint32_t id, uint32_t step) {
-    sil_frame_t f;
+seat_can_frame_t sil_frame_step(uint32_t id, uint32_t step) {
+    seat_can_frame_t f;
     memset(&f, 0, sizeof f);
     f.id = id;
     f.len = 4u;
@@ -44,8 +44,8 @@ sil_frame_t sil_frame_step(uint32_t id, uint32_t step) {
     return f;
 }
 
-sil_frame_t sil_frame_step_aux(uint32_t id, uint32_t step, uint32_t aux) {
-    sil_frame_t f = sil_frame_step(id, step);
+seat_can_frame_t sil_frame_step_aux(uint32_t id, uint32_t step, uint32_t aux) {
+    seat_can_frame_t f = sil_frame_step(id, step);
     f.len = 8u;
     f.data[4] = (uint8_t)(aux & 0xFFu);
     f.data[5] = (uint8_t)((aux >> 8) & 0xFFu);
@@ -54,7 +54,7 @@ sil_frame_t sil_frame_step_aux(uint32_t id, uint32_t step, uint32_t aux) {
     return f;
 }
 
-uint32_t sil_frame_aux_of(const sil_frame_t *frame) {
+uint32_t sil_frame_aux_of(const seat_can_frame_t *frame) {
     if (frame->len < 8u) {
         return 0u;
     }
@@ -66,7 +66,7 @@ bool sil_frame_is_harness(uint32_t id) {
     return id == SIL_CAN_ID_SYNC || id == SIL_CAN_ID_ACK || id == SIL_CAN_ID_BYE || id == SIL_CAN_ID_HELLO;
 }
 
-uint32_t sil_frame_step_of(const sil_frame_t *frame) {
+uint32_t sil_frame_step_of(const seat_can_frame_t *frame) {
     return (uint32_t)frame->data[0] | ((uint32_t)frame->data[1] << 8) | ((uint32_t)frame->data[2] << 16) |
            ((uint32_t)frame->data[3] << 24);
 }
@@ -172,7 +172,7 @@ sil_bus_t *sil_bus_open(const char *spec, sil_role_t role, char *err, unsigned e
     return NULL;
 }
 
-int sil_bus_send(sil_bus_t *bus, const sil_frame_t *frame) {
+int sil_bus_send(sil_bus_t *bus, const seat_can_frame_t *frame) {
     if (bus->kind == 1) {
         return sil_lcm_send(bus->lcm, frame);
     }
@@ -200,7 +200,7 @@ int sil_bus_send(sil_bus_t *bus, const sil_frame_t *frame) {
     return -1;
 }
 
-int sil_bus_recv(sil_bus_t *bus, sil_frame_t *frame, int64_t timeout_us) {
+int sil_bus_recv(sil_bus_t *bus, seat_can_frame_t *frame, int64_t timeout_us) {
     if (bus->kind == 1) {
         return sil_lcm_recv(bus->lcm, frame, timeout_us);
     }

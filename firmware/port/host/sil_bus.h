@@ -41,16 +41,11 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "seat_protocol.h"  // seat_can_frame_t: the one CAN frame type, carried by both transports
+
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/// A classic CAN frame (11-bit ID, 0..8 data bytes). Same layout as `seat_can_frame_t`.
-typedef struct {
-    uint32_t id;      ///< 11-bit standard identifier
-    uint8_t len;      ///< data length code 0..8
-    uint8_t data[8];  ///< payload
-} sil_frame_t;
 
 /// Harness CAN identifiers (lowest priority end of the 11-bit range; the DBC does not use them).
 #define SIL_CAN_ID_SYNC 0x7F0u  ///< plant → ECU: u32 step (LE) in bytes 0..3, u32 data-frame count in 4..7
@@ -73,12 +68,12 @@ typedef struct sil_bus sil_bus_t;
 sil_bus_t *sil_bus_open(const char *spec, sil_role_t role, char *err, unsigned errlen);
 
 /// Send one frame. @return 0 on success, -1 on error (errno set).
-int sil_bus_send(sil_bus_t *bus, const sil_frame_t *frame);
+int sil_bus_send(sil_bus_t *bus, const seat_can_frame_t *frame);
 
 /// Receive one frame, waiting at most @p timeout_us microseconds (0 = do not wait, <0 = forever).
 /// @return 1 when a frame was stored in @p frame, 0 on timeout, -1 on error or when interrupted by a
 ///         signal (errno = EINTR) so the caller can check its shutdown flag.
-int sil_bus_recv(sil_bus_t *bus, sil_frame_t *frame, int64_t timeout_us);
+int sil_bus_recv(sil_bus_t *bus, seat_can_frame_t *frame, int64_t timeout_us);
 
 /// LCM only: publish an already-encoded LCM message on @p channel (e.g. the plant state for logging).
 /// @return 0 ok, -1 error, 1 when the bus is not LCM (nothing sent).
@@ -94,21 +89,21 @@ void sil_bus_close(sil_bus_t *bus);
 bool sil_frame_is_harness(uint32_t id);
 
 /// Build a SYNC/ACK/BYE/HELLO harness frame for @p step.
-sil_frame_t sil_frame_step(uint32_t id, uint32_t step);
+seat_can_frame_t sil_frame_step(uint32_t id, uint32_t step);
 
 /// Read the step counter of a SYNC/ACK frame (bytes 0..3, little endian).
-uint32_t sil_frame_step_of(const sil_frame_t *frame);
+uint32_t sil_frame_step_of(const seat_can_frame_t *frame);
 
 /// Build a harness frame with a second word @p aux in bytes 4..7 (SYNC: frame count, HELLO: fw id); len 8.
-sil_frame_t sil_frame_step_aux(uint32_t id, uint32_t step, uint32_t aux);
+seat_can_frame_t sil_frame_step_aux(uint32_t id, uint32_t step, uint32_t aux);
 
 /// Read the second word of a harness frame (bytes 4..7, little endian; 0 for a 4-byte frame).
-uint32_t sil_frame_aux_of(const sil_frame_t *frame);
+uint32_t sil_frame_aux_of(const seat_can_frame_t *frame);
 
 /// Monotonic clock in nanoseconds (CLOCK_MONOTONIC).
 int64_t sil_now_ns(void);
 
-/// Default LCM URL when the spec is plain `lcm` (the default provider and port).
+/// Default LCM URL when the spec is plain `lcm` (UDP multicast, LCM's default group and port, TTL 0).
 #define SIL_LCM_DEFAULT_URL "udpm://239.255.76.67:7667?ttl=0"
 
 #ifdef __cplusplus

@@ -17,14 +17,14 @@
 struct sil_lcm {
     lcm_t *lcm;
     sil_role_t role;
-    sil_frame_t q[QCAP];
+    seat_can_frame_t q[QCAP];
     unsigned head;  ///< next to pop
     unsigned n;     ///< frames queued
     unsigned dropped;
     int warned_harness;  ///< an undecodable harness message was reported once
 };
 
-static void push(sil_lcm_t *l, const sil_frame_t *f) {
+static void push(sil_lcm_t *l, const seat_can_frame_t *f) {
     if (l->n == QCAP) {
         l->dropped++;
         return;
@@ -39,7 +39,7 @@ static void on_map_msg(const lcm_recv_buf_t *rbuf, const char *channel, void *us
     // The subscription's user pointer is the bus; find the entry by channel name.
     for (unsigned i = 0; i < sil_lcm_map_count; ++i) {
         if (strcmp(sil_lcm_map[i].channel, channel) == 0) {
-            sil_frame_t f;
+            seat_can_frame_t f;
             if (sil_lcm_map[i].from_lcm(rbuf->data, (int)rbuf->data_size, &f) == 0) {
                 push(l, &f);
             }
@@ -73,7 +73,7 @@ static void on_step_msg(const lcm_recv_buf_t *rbuf, const char *channel, void *u
     for (unsigned i = 0; i < N_HARNESS; ++i) {
         size_t len = strlen(k_harness[i].name);
         if (strncmp(channel + 4, k_harness[i].name, len) == 0 && channel[4 + len] == '_') {
-            sil_frame_t f = sil_frame_step_aux(k_harness[i].id, (uint32_t)m.step, (uint32_t)m.aux);
+            seat_can_frame_t f = sil_frame_step_aux(k_harness[i].id, (uint32_t)m.step, (uint32_t)m.aux);
             push(l, &f);
             return;
         }
@@ -117,7 +117,7 @@ sil_lcm_t *sil_lcm_open(const char *url, sil_role_t role, char *err, unsigned er
     return l;
 }
 
-int sil_lcm_send(sil_lcm_t *l, const sil_frame_t *frame) {
+int sil_lcm_send(sil_lcm_t *l, const seat_can_frame_t *frame) {
     for (unsigned i = 0; i < N_HARNESS; ++i) {
         if (k_harness[i].id == frame->id) {
             sil_step_t m = {.step = (int64_t)sil_frame_step_of(frame), .aux = (int64_t)sil_frame_aux_of(frame)};
@@ -141,7 +141,7 @@ int sil_lcm_send(sil_lcm_t *l, const sil_frame_t *frame) {
     return -1;
 }
 
-int sil_lcm_recv(sil_lcm_t *l, sil_frame_t *frame, int64_t timeout_us) {
+int sil_lcm_recv(sil_lcm_t *l, seat_can_frame_t *frame, int64_t timeout_us) {
     int64_t deadline = timeout_us < 0 ? -1 : sil_now_ns() + timeout_us * 1000;
     int fd = lcm_get_fileno(l->lcm);
     for (;;) {

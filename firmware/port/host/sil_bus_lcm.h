@@ -17,9 +17,9 @@ typedef struct sil_lcm sil_lcm_t;
 /// Open LCM on @p url; subscribes to what @p role receives. NULL on error (message in @p err).
 sil_lcm_t *sil_lcm_open(const char *url, sil_role_t role, char *err, unsigned errlen);
 /// Publish @p frame as its LCM type. 0 ok, -1 error (unknown ID or LCM failure).
-int sil_lcm_send(sil_lcm_t *l, const sil_frame_t *frame);
+int sil_lcm_send(sil_lcm_t *l, const seat_can_frame_t *frame);
 /// Like sil_bus_recv().
-int sil_lcm_recv(sil_lcm_t *l, sil_frame_t *frame, int64_t timeout_us);
+int sil_lcm_recv(sil_lcm_t *l, seat_can_frame_t *frame, int64_t timeout_us);
 /// Publish raw bytes on a channel. 0 ok, -1 error.
 int sil_lcm_publish_raw(sil_lcm_t *l, const char *channel, const void *data, unsigned len);
 /// LCM's file descriptor.

@@ -15,9 +15,9 @@ typedef struct {
     const char *channel;   ///< LCM channel (the DBC message name)
     sil_role_t sender;     ///< which SIL end sends it (the other end subscribes)
     /// Encode @p f (an 8-byte DBC frame, E2E already applied) as the LCM type; bytes written or -1.
-    int (*to_lcm)(const sil_frame_t *f, uint8_t *buf, int maxlen);
+    int (*to_lcm)(const seat_can_frame_t *f, uint8_t *buf, int maxlen);
     /// Decode an LCM message back into the DBC frame (bit-exact); 0 ok, -1 malformed.
-    int (*from_lcm)(const void *buf, int len, sil_frame_t *f);
+    int (*from_lcm)(const void *buf, int len, seat_can_frame_t *f);
 } sil_lcm_map_entry_t;
 
 extern const sil_lcm_map_entry_t sil_lcm_map[];  ///< the table

@@ -179,13 +179,13 @@ void sil_fault_init(sil_fault_t *inj, const sil_fault_spec_t *spec, unsigned dir
     (void)splitmix64(&inj->rng);
 }
 
-static void emit(sil_frame_t *out, unsigned max, unsigned *n, const sil_frame_t *f) {
+static void emit(seat_can_frame_t *out, unsigned max, unsigned *n, const seat_can_frame_t *f) {
     if (*n < max) {
         out[(*n)++] = *f;
     }
 }
 
-unsigned sil_fault_apply(sil_fault_t *inj, int64_t now_ms, const sil_frame_t *in, sil_frame_t *out, unsigned max) {
+unsigned sil_fault_apply(sil_fault_t *inj, int64_t now_ms, const seat_can_frame_t *in, seat_can_frame_t *out, unsigned max) {
     unsigned n = 0;
     const sil_fault_spec_t *s = &inj->spec;
     // 1. Release delayed frames that are due.
@@ -197,7 +197,7 @@ unsigned sil_fault_apply(sil_fault_t *inj, int64_t now_ms, const sil_frame_t *in
     if (in == NULL) {
         return n;
     }
-    sil_frame_t f = *in;
+    seat_can_frame_t f = *in;
     // 2. Sensor silence (UP only).
     if (inj->dir == SIL_DIR_UP && s->silence_t0_ms >= 0 && now_ms >= s->silence_t0_ms &&
         now_ms < s->silence_t0_ms + s->silence_dur_ms) {
@@ -231,7 +231,7 @@ unsigned sil_fault_apply(sil_fault_t *inj, int64_t now_ms, const sil_frame_t *in
         f.data[byte] ^= (uint8_t)(1u << ((bits >> 8) & 7u));
         inj->counts.corrupted++;
     }
-    sil_frame_t list[3];
+    seat_can_frame_t list[3];
     unsigned ln = 0;
     if (inj->has_held) {
         list[ln++] = f;

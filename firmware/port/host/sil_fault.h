@@ -1,5 +1,5 @@
 /// @file sil_fault.h
-/// Deterministic bus-fault injection for the SIL (issue "SIL", §5), applied in the plant's transport
+/// Deterministic bus-fault injection for the SIL, applied in the plant's transport
 /// between plant and ECU. One injector per direction: UP = plant → ECU (sensor frames), DOWN = ECU → plant
 /// (damper commands, status). Harness SYNC/ACK frames never pass through it (they are the simulated time,
 /// not bus traffic).
@@ -62,11 +62,11 @@ typedef struct {
     sil_fault_spec_t spec;
     unsigned dir;
     uint64_t rng;
-    sil_frame_t held;  ///< frame held back by `reorder`
+    seat_can_frame_t held;  ///< frame held back by `reorder`
     int has_held;
     struct {
         int64_t due_ms;
-        sil_frame_t f;
+        seat_can_frame_t f;
     } q[SIL_FAULT_QCAP];  ///< delayed frames, FIFO (constant delay keeps it ordered)
     unsigned q_head, q_n;
     sil_fault_counts_t counts;
@@ -77,7 +77,7 @@ void sil_fault_init(sil_fault_t *inj, const sil_fault_spec_t *spec, unsigned dir
 
 /// Pass @p in (may be NULL: only release due frames) sent at simulated time @p now_ms through the
 /// injector; writes the frames to deliver now, in order, to @p out (at most @p max). @return their count.
-unsigned sil_fault_apply(sil_fault_t *inj, int64_t now_ms, const sil_frame_t *in, sil_frame_t *out, unsigned max);
+unsigned sil_fault_apply(sil_fault_t *inj, int64_t now_ms, const seat_can_frame_t *in, seat_can_frame_t *out, unsigned max);
 
 #ifdef __cplusplus
 }

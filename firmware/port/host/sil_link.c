@@ -94,7 +94,7 @@ int sil_link_hello(sil_link_t *l, char *err, unsigned errlen) {
     int64_t deadline = sil_now_ns() + l->o.hello_timeout_ms * 1000000;
     uint32_t n = 0;
     while (sil_now_ns() < deadline) {
-        sil_frame_t hello = sil_frame_step_aux(SIL_CAN_ID_HELLO, n++, l->o.fw_id);
+        seat_can_frame_t hello = sil_frame_step_aux(SIL_CAN_ID_HELLO, n++, l->o.fw_id);
         if (sil_bus_send(l->bus, &hello) != 0) {
             errf(err, errlen, "sil_link: cannot send on the bus: ", strerror(errno));
             return -1;
@@ -105,7 +105,7 @@ int sil_link_hello(sil_link_t *l, char *err, unsigned errlen) {
             if (left_us <= 0) {
                 break;
             }
-            sil_frame_t f;
+            seat_can_frame_t f;
             int r = sil_bus_recv(l->bus, &f, left_us);
             if (r < 0 && errno != EINTR) {
                 errf(err, errlen, "sil_link: bus receive failed: ", strerror(errno));
@@ -136,14 +136,10 @@ static void rtt_add(sil_link_t *l, int64_t dt_ns) {
 }
 
 /// A frame from the ECU after the DOWN injector.
-static void on_ecu_frame(sil_link_t *l, int64_t step, const sil_frame_t *f) {
-    seat_can_frame_t cf;
-    cf.id = f->id;
-    cf.len = f->len;
-    memcpy(cf.data, f->data, sizeof cf.data);
+static void on_ecu_frame(sil_link_t *l, int64_t step, const seat_can_frame_t *f) {
     if (f->id == SEAT_CAN_ID_DAMPER_CMD) {
         seat_damper_cmd_msg_t m;
-        seat_e2e_status_t s = seat_damper_cmd_frame_decode(&l->cmd_rx, &cf, &m);
+        seat_e2e_status_t s = seat_damper_cmd_frame_decode(&l->cmd_rx, f, &m);
         if (!seat_e2e_accepted(s)) {
             l->st.cmd_rejected++;
             return;
@@ -162,20 +158,20 @@ static void on_ecu_frame(sil_link_t *l, int64_t step, const sil_frame_t *f) {
         l->cand = m;
         l->have_cand = 1;
     } else if (f->id == SEAT_CAN_ID_ECU_STATUS) {
-        if (seat_e2e_accepted(seat_ecu_status_frame_decode(NULL, &cf, &l->last_status))) {
+        if (seat_e2e_accepted(seat_ecu_status_frame_decode(NULL, f, &l->last_status))) {
             l->have_status = 1;
             l->st.status_rx++;
         }
     } else if (f->id == SEAT_CAN_ID_ECU_COUNTERS) {
-        if (seat_e2e_accepted(seat_ecu_counters_frame_decode(NULL, &cf, &l->last_counters))) {
+        if (seat_e2e_accepted(seat_ecu_counters_frame_decode(NULL, f, &l->last_counters))) {
             l->have_counters = 1;
             l->st.status_rx++;
         }
     }
 }
 
-static void through_down(sil_link_t *l, int64_t step, const sil_frame_t *in) {
-    sil_frame_t out[8];
+static void through_down(sil_link_t *l, int64_t step, const seat_can_frame_t *in) {
+    seat_can_frame_t out[8];
     unsigned n = sil_fault_apply(&l->down, step, in, out, 8u);
     for (unsigned i = 0; i < n; ++i) {
         on_ecu_frame(l, step, &out[i]);
@@ -183,11 +179,8 @@ static void through_down(sil_link_t *l, int64_t step, const sil_frame_t *in) {
 }
 
 static int send_up(sil_link_t *l, int64_t step, const seat_can_frame_t *sensor, char *err, unsigned errlen) {
-    sil_frame_t in, out[8];
-    in.id = sensor->id;
-    in.len = sensor->len;
-    memcpy(in.data, sensor->data, sizeof in.data);
-    unsigned n = sil_fault_apply(&l->up, step, &in, out, 8u);
+    seat_can_frame_t out[8];
+    unsigned n = sil_fault_apply(&l->up, step, sensor, out, 8u);
     for (unsigned i = 0; i < n; ++i) {
         if (sil_bus_send(l->bus, &out[i]) != 0) {
             errf(err, errlen, "sil_link: cannot send on the bus: ", strerror(errno));
@@ -222,7 +215,7 @@ int sil_link_step(sil_link_t *l, int64_t step, const seat_can_frame_t *sensor, s
         struct timespec ts = {.tv_sec = (time_t)(target / 1000000000), .tv_nsec = (long)(target % 1000000000)};
         while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR) {
         }
-        sil_frame_t f;
+        seat_can_frame_t f;
         int r;
         through_down(l, step, NULL);
         while ((r = sil_bus_recv(l->bus, &f, 0)) == 1) {
@@ -254,7 +247,7 @@ int sil_link_step(sil_link_t *l, int64_t step, const seat_can_frame_t *sensor, s
     if (send_up(l, step, sensor, err, errlen) != 0) {
         return -1;
     }
-    sil_frame_t sync = sil_frame_step_aux(SIL_CAN_ID_SYNC, (uint32_t)step, (uint32_t)(l->st.data_tx & 0xFFFFFFFFu));
+    seat_can_frame_t sync = sil_frame_step_aux(SIL_CAN_ID_SYNC, (uint32_t)step, (uint32_t)(l->st.data_tx & 0xFFFFFFFFu));
     if (sil_bus_send(l->bus, &sync) != 0) {
         errf(err, errlen, "sil_link: cannot send on the bus: ", strerror(errno));
         return -1;
@@ -281,7 +274,7 @@ int sil_link_step(sil_link_t *l, int64_t step, const seat_can_frame_t *sensor, s
             resend_at = now + l->o.resend_ms * 1000000;
         }
         int64_t until = resend_at < give_up ? resend_at : give_up;
-        sil_frame_t f;
+        seat_can_frame_t f;
         int r = sil_bus_recv(l->bus, &f, (until - now) / 1000 + 1);
         if (r < 0) {
             if (errno == EINTR) {
@@ -403,7 +396,7 @@ void sil_link_close(sil_link_t *l, const char *stats_path) {
     if (l == NULL) {
         return;
     }
-    sil_frame_t bye = sil_frame_step(SIL_CAN_ID_BYE, 0u);
+    seat_can_frame_t bye = sil_frame_step(SIL_CAN_ID_BYE, 0u);
     (void)sil_bus_send(l->bus, &bye);
     if (stats_path != NULL) {
         char tmp[4096];

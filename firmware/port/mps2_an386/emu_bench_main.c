@@ -15,12 +15,8 @@
 
 #include "emu_io.h"
 #include "icount.h"
-#ifdef SEAT_EMU_HAVE_FUZZY
 #include "fuzzy.h"
-#endif
-#ifdef SEAT_EMU_HAVE_APP
 #include "app_script.h"
-#endif
 #ifdef STM32_REGS_FAKE
 #include "can_bxcan.h"
 #include "stm32f4_regs.h"
@@ -66,7 +62,6 @@ static void calibrate(void) {
   }
 }
 
-#ifdef SEAT_EMU_HAVE_FUZZY
 static int bench_fuzzy(const char *path) {
   const int32_t fd = sh_open(path, SH_MODE_RB);
   if (fd < 0) { emu_fail("seat_emu_bench", "cannot open", path); return EMU_ERR_OPEN; }
@@ -86,9 +81,7 @@ static int bench_fuzzy(const char *path) {
   (void)sh_close(fd);
   return EMU_OK;
 }
-#endif
 
-#ifdef SEAT_EMU_HAVE_APP
 static struct {
   uint32_t tick;
   uint32_t sent;
@@ -142,7 +135,6 @@ static int bench_app(const char *path) {
   (void)sh_close(fd);
   return EMU_OK;
 }
-#endif
 
 #ifdef STM32_REGS_FAKE
 /* RAM stand-ins for the STM32 registers the driver touches (stm32f4_regs.h, STM32_REGS_FAKE). */
@@ -154,7 +146,7 @@ nvic_regs_t stm32_fake_nvic;
 static void bench_driver(void) {
   static const uint32_t ids[] = {0x100u};
   (void)can_init(BXCAN_1MBIT, ids, 1u);
-  static bxcan_frame_t f;
+  static seat_can_frame_t f;
   for (uint32_t rep = 0; rep < 3u; ++rep) {
     CAN1->RX[0].RIR = 0x100u << 21;
     CAN1->RX[0].RDTR = 8u;
@@ -187,12 +179,8 @@ int main(void) {
   bench_driver();
 #endif
   int rc = EMU_OK;
-#ifdef SEAT_EMU_HAVE_FUZZY
   if (rc == EMU_OK && argv[1][0] != '-') { rc = bench_fuzzy(argv[1]); }
-#endif
-#ifdef SEAT_EMU_HAVE_APP
   if (rc == EMU_OK && argv[2][0] != '-') { rc = bench_app(argv[2]); }
-#endif
   out_flush();
   (void)sh_close(g_out);
   return rc;

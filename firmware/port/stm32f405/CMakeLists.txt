@@ -1,10 +1,4 @@
 # STM32F405 seat-ECU image: seat_ecu.elf/.hex/.bin/.map (cortex-m4 preset, cmake/arm-none-eabi.cmake).
-# Needs seat_ecu_app (which links fuzzy_core + seat_protocol); until it exists the port is skipped so
-# the cross build always configures.
-if(NOT TARGET seat_ecu_app)
-  message(STATUS "port/stm32f405: seat_ecu_app not there yet - seat_ecu.elf skipped")
-  return()
-endif()
 
 add_executable(seat_ecu startup.c main.c board.c can_bxcan.c)
 target_include_directories(seat_ecu PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -9,10 +9,10 @@
 #define INIT_SPINS 200000u
 
 static struct {
-  bxcan_frame_t rx[RX_RING];
+  seat_can_frame_t rx[RX_RING];
   volatile uint32_t rx_head;  /* written by the RX0 interrupt only */
   volatile uint32_t rx_tail;  /* written by the tick only */
-  bxcan_frame_t tx[TX_QUEUE];
+  seat_can_frame_t tx[TX_QUEUE];
   uint32_t tx_head, tx_tail;  /* tick + TX/SCE interrupts: same priority, no preemption */
   bxcan_stats_t stats;
 } g_can;
@@ -27,9 +27,9 @@ uint32_t bxcan_btr(bxcan_bitrate_t bitrate) {
 /* 16-bit list-mode filter entry of a standard data frame: STID[10:0] in bits 15:5, RTR = IDE = 0. */
 static uint32_t filter16(uint32_t id) { return (id & 0x7FFu) << 5; }
 
-static void tx_to_mailbox(uint32_t mb, const bxcan_frame_t *f) {
+static void tx_to_mailbox(uint32_t mb, const seat_can_frame_t *f) {
   can_tx_mailbox_t *m = &CAN1->TX[mb];
-  m->TDTR = f->len;
+  m->TDTR = f->len > 8u ? 8u : f->len;  /* DLC field; TGT = 0 */
   m->TDLR = (uint32_t)f->data[0] | ((uint32_t)f->data[1] << 8) | ((uint32_t)f->data[2] << 16) |
             ((uint32_t)f->data[3] << 24);
   m->TDHR = (uint32_t)f->data[4] | ((uint32_t)f->data[5] << 8) | ((uint32_t)f->data[6] << 16) |
@@ -81,7 +81,7 @@ bool can_init(bxcan_bitrate_t bitrate, const uint32_t *rx_ids, uint32_t n_ids) {
   return (CAN1->MSR & CAN_MSR_INAK) == 0u;
 }
 
-int can_send(const bxcan_frame_t *f) {
+int can_send(const seat_can_frame_t *f) {
   const uint32_t tsr = CAN1->TSR;
   if (g_can.tx_head == g_can.tx_tail && (tsr & CAN_TSR_TME_ALL) != 0u) {
     tx_to_mailbox((tsr >> CAN_TSR_CODE_SHIFT) & 3u, f);  /* CODE = number of the next empty mailbox */
@@ -96,7 +96,7 @@ int can_send(const bxcan_frame_t *f) {
   return 0;
 }
 
-bool can_poll_rx(bxcan_frame_t *out) {
+bool can_poll_rx(seat_can_frame_t *out) {
   const uint32_t tail = g_can.rx_tail;
   if (tail == g_can.rx_head) { return false; }
   *out = g_can.rx[tail % RX_RING];
@@ -124,7 +124,7 @@ void CAN1_RX0_IRQHandler(void) {
       g_can.stats.rx_overruns++;
       continue;
     }
-    bxcan_frame_t *f = &g_can.rx[head % RX_RING];
+    seat_can_frame_t *f = &g_can.rx[head % RX_RING];
     f->id = rir >> CAN_TIR_STID_SHIFT;
     const uint32_t dlc = rdtr & 0xFu;
     const uint32_t len = dlc > 8u ? 8u : dlc;

@@ -21,16 +21,11 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "seat_protocol.h"  // seat_can_frame_t: the driver maps the mailbox registers to and from it
+
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/// A classic CAN data frame (11-bit ID).
-typedef struct {
-  uint32_t id;      ///< 11-bit standard identifier, 0..0x7FF
-  uint8_t len;      ///< data length code, 0..8
-  uint8_t data[8];  ///< payload; bytes beyond len are 0 on receive
-} bxcan_frame_t;
 
 /// Supported bit rates (the BTR values are computed for a 42 MHz APB1 clock).
 typedef enum { BXCAN_1MBIT = 1000000, BXCAN_500KBIT = 500000 } bxcan_bitrate_t;
@@ -57,10 +52,10 @@ uint32_t bxcan_btr(bxcan_bitrate_t bitrate);
 bool can_init(bxcan_bitrate_t bitrate, const uint32_t *rx_ids, uint32_t n_ids);
 
 /// Queue @p f for transmission. @return 0 on success, -1 if no mailbox and no queue slot is free.
-int can_send(const bxcan_frame_t *f);
+int can_send(const seat_can_frame_t *f);
 
 /// Take the oldest received frame. @return true if @p out was filled.
-bool can_poll_rx(bxcan_frame_t *out);
+bool can_poll_rx(seat_can_frame_t *out);
 
 /// Stop the controller (fault path): abort every mailbox and request initialisation mode.
 void can_stop(void);

@@ -37,11 +37,7 @@ static uint32_t hal_now_us(void *user) {
 
 static bool hal_send_frame(void *user, const seat_can_frame_t *frame) {
   (void)user;
-  bxcan_frame_t f;
-  f.id = frame->id;
-  f.len = frame->len > 8u ? 8u : frame->len;
-  for (uint32_t i = 0; i < 8u; ++i) { f.data[i] = frame->data[i]; }
-  return can_send(&f) == 0;
+  return can_send(frame) == 0;
 }
 
 static void hal_damper_set(void *user, uint16_t c_semi_q4) {
@@ -56,14 +52,8 @@ static void hal_watchdog_kick(void *user) {
 
 void TIM6_DAC_IRQHandler(void) {
   TIM6->SR = 0u;  /* clear UIF */
-  bxcan_frame_t f;
-  while (can_poll_rx(&f)) {
-    seat_can_frame_t s;
-    s.id = f.id;
-    s.len = f.len;
-    for (uint32_t i = 0; i < 8u; ++i) { s.data[i] = f.data[i]; }
-    seat_ecu_on_frame(&g_ecu, &s);
-  }
+  seat_can_frame_t f;
+  while (can_poll_rx(&f)) { seat_ecu_on_frame(&g_ecu, &f); }
   seat_ecu_tick(&g_ecu);
 }
 
