@@ -25,10 +25,10 @@
 /// folds them into immediates; fuzzy_tables.c holds the same data as linkable objects for tests/tools.
 #include "fuzzy.h"
 
-/// 1.0 in Q15.
-#define Q15_ONE 32768u
-/// 0.5 in Q15.
-#define Q15_HALF 16384u
+/// 1.0 in UQ1.15.
+#define UQ1_15_ONE 32768u
+/// 0.5 in UQ1.15.
+#define UQ1_15_HALF 16384u
 /// 1.0 in Q30.
 #define Q30_ONE (1u << 30)
 
@@ -45,14 +45,14 @@ static const uint8_t tab_rule[5][5] = FUZZY_RULE_INIT;
 
 /// Fuzzify x (sensor LSB) against a Ruspini partition table.
 /// Clamp to [c_0, c_4]; segment i = number of interior centres strictly below x, so x in [c_i, c_(i+1)].
-/// mu_hi = ((x - c_i) * recip_i + 2^15) >> 16 in Q15 with recip_i = round(2^31 / W_i): x - c_i <= W_i < 2^16,
+/// mu_hi = ((x - c_i) * recip_i + 2^15) >> 16 in UQ1.15 with recip_i = round(2^31 / W_i): x - c_i <= W_i < 2^16,
 /// so the product is <= 2^31 + W_i / 2 < 2^32 (no overflow) and mu_hi <= 32768 (exact 0 / 32768 at
 /// the centres); the saturation below is a guard only.
 /// Internal fuzzified input (32-bit fields: no narrowing in the hot path); see fuzzy_fuzz_t.
 typedef struct {
   uint32_t lo;      ///< lower active term, 0..3
-  uint32_t mu_lo;   ///< Q15
-  uint32_t mu_hi;   ///< Q15
+  uint32_t mu_lo;   ///< UQ1.15
+  uint32_t mu_hi;   ///< UQ1.15
 } fz_t;
 
 FZ_INLINE fz_t fuzzify(int32_t x, const fuzzy_input_table_t *t) {
@@ -70,22 +70,22 @@ FZ_INLINE fz_t fuzzify(int32_t x, const fuzzy_input_table_t *t) {
     i = xc > t->centre[1] ? 1u : 0u;
   }
   const uint32_t d = (uint32_t)(xc - t->centre[i]);          // 0 .. W_i
-  uint32_t mu = (d * t->recip_q31[i] + (1u << 15)) >> 16;    // Q15
-  if (mu > Q15_ONE) {
-    mu = Q15_ONE;
+  uint32_t mu = (d * t->recip_q31[i] + (1u << 15)) >> 16;    // UQ1.15
+  if (mu > UQ1_15_ONE) {
+    mu = UQ1_15_ONE;
   }
   fz_t f;
   f.lo = i;
   f.mu_hi = mu;
-  f.mu_lo = Q15_ONE - mu;
+  f.mu_lo = UQ1_15_ONE - mu;
   return f;
 }
 
 static fuzzy_fuzz_t to_public(fz_t f) {
   fuzzy_fuzz_t p;
   p.term_lo = (uint8_t)f.lo;
-  p.mu_lo_q15 = (uint16_t)f.mu_lo;
-  p.mu_hi_q15 = (uint16_t)f.mu_hi;
+  p.mu_lo_uq1_15 = (uint16_t)f.mu_lo;
+  p.mu_hi_uq1_15 = (uint16_t)f.mu_hi;
   return p;
 }
 
@@ -96,19 +96,19 @@ fuzzy_fuzz_t fuzzy_fuzzify_ec(int16_t ec_10umps) { return to_public(fuzzify(ec_1
 /// Membership of one term from a fuzzified input (0 for the inactive terms).
 static uint16_t term_membership(fuzzy_fuzz_t f, unsigned term) {
   if (term == f.term_lo) {
-    return f.mu_lo_q15;
+    return f.mu_lo_uq1_15;
   }
   if (term == (unsigned)f.term_lo + 1u) {
-    return f.mu_hi_q15;
+    return f.mu_hi_uq1_15;
   }
   return 0u;
 }
 
-uint16_t fuzzy_membership_e_q15(int16_t e_um, unsigned term) {
+uint16_t fuzzy_membership_e_uq1_15(int16_t e_um, unsigned term) {
   return term_membership(fuzzy_fuzzify_e(e_um), term);
 }
 
-uint16_t fuzzy_membership_ec_q15(int16_t ec_10umps, unsigned term) {
+uint16_t fuzzy_membership_ec_uq1_15(int16_t ec_10umps, unsigned term) {
   return term_membership(fuzzy_fuzzify_ec(ec_10umps), term);
 }
 
@@ -125,13 +125,13 @@ void fuzzy_fired_rules(int16_t e_um, int16_t ec_10umps, fuzzy_fired_rule_t fired
     fired[n].e_term = (uint8_t)ie;
     fired[n].ec_term = (uint8_t)ic;
     fired[n].out_term = tab_rule[ic][ie];
-    fired[n].strength_q15 =
-        (uint16_t)min_u32(de ? fe.mu_hi_q15 : fe.mu_lo_q15, dc ? fc.mu_hi_q15 : fc.mu_lo_q15);
+    fired[n].strength_uq1_15 =
+        (uint16_t)min_u32(de ? fe.mu_hi_uq1_15 : fe.mu_lo_uq1_15, dc ? fc.mu_hi_uq1_15 : fc.mu_lo_uq1_15);
   }
 }
 
 /// Inference on fuzzified inputs: the 2x2 candidate rules, AND = min, ACCU = max per output term.
-/// w: clip level per output term, Q15 (0..32768).
+/// w: clip level per output term, UQ1.15 (0..32768).
 FZ_INLINE void infer(fz_t fe, fz_t fc, uint32_t w[FUZZY_TERMS]) {
   const uint8_t *r0 = tab_rule[fc.lo];   // row ec_lo
   const uint8_t *r1 = r0 + FUZZY_TERMS;  // row ec_hi
@@ -145,15 +145,15 @@ FZ_INLINE void infer(fz_t fe, fz_t fc, uint32_t w[FUZZY_TERMS]) {
   s = min_u32(fe.mu_hi, fc.mu_hi); k = r1[ie + 1u]; if (s > w[k]) { w[k] = s; }
 }
 
-void fuzzy_infer_q15(int16_t e_um, int16_t ec_10umps, uint16_t w_q15[FUZZY_TERMS]) {
+void fuzzy_infer_uq1_15(int16_t e_um, int16_t ec_10umps, uint16_t w_uq1_15[FUZZY_TERMS]) {
   uint32_t w[FUZZY_TERMS];
   infer(fuzzify(e_um, &tab_e), fuzzify(ec_10umps, &tab_ec), w);
   for (unsigned k = 0; k < FUZZY_TERMS; ++k) {
-    w_q15[k] = (uint16_t)w[k];
+    w_uq1_15[k] = (uint16_t)w[k];
   }
 }
 
-/// Exact centroid for clip levels w (Q15, each 0..32768), see the file comment. Returns Q12.4.
+/// Exact centroid for clip levels w (UQ1.15, each 0..32768), see the file comment. Returns Q12.4.
 FZ_INLINE uint16_t defuzzify(const uint32_t w[FUZZY_TERMS]) {
   const fuzzy_output_table_t *t = &tab_out;
   uint64_t a = 0u;   // A24, q4 * Q30, modulo 2^64 (true value >= 0, < 2^(S+31))
@@ -165,7 +165,7 @@ FZ_INLINE uint16_t defuzzify(const uint32_t w[FUZZY_TERMS]) {
   for (unsigned k = 0; k < FUZZY_TERMS; ++k) {
     const uint32_t wk = w[k];
     if (wk != 0u) {
-      const uint32_t v = Q15_ONE - wk;                 // 1 - w, Q15
+      const uint32_t v = UQ1_15_ONE - wk;                 // 1 - w, UQ1.15
       const uint32_t v2 = v * v;                       // (1 - w)^2, Q30, exact
       const uint32_t g = Q30_ONE - v2;                 // G = 1 - (1 - w)^2, Q30
       const uint32_t p = Q30_ONE - (v2 >> 15) * v;     // P = 1 - (1 - w)^3, Q30
@@ -175,10 +175,10 @@ FZ_INLINE uint16_t defuzzify(const uint32_t w[FUZZY_TERMS]) {
       if (wp != 0u) {
         // overlap of terms k-1 and k: h = min(w_(k-1), w_k, 1/2), H = 1 - (1 - 2h)^2 (Q30)
         uint32_t h = min_u32(wp, wk);
-        if (h > Q15_HALF) {
-          h = Q15_HALF;
+        if (h > UQ1_15_HALF) {
+          h = UQ1_15_HALF;
         }
-        const uint32_t tt = Q15_ONE - 2u * h;           // 1 - 2h, Q15 in [0, 1]
+        const uint32_t tt = UQ1_15_ONE - 2u * h;           // 1 - 2h, UQ1.15 in [0, 1]
         const uint32_t hh = Q30_ONE - tt * tt;          // H, Q30
         a -= (uint64_t)t->a_h_q4[k - 1u] * hh;
         m -= (uint64_t)t->m_h_q8[k - 1u] * hh;
@@ -204,10 +204,10 @@ FZ_INLINE uint16_t defuzzify(const uint32_t w[FUZZY_TERMS]) {
   return (uint16_t)c;
 }
 
-uint16_t fuzzy_defuzzify_q4(const uint16_t w_q15[FUZZY_TERMS]) {
+uint16_t fuzzy_defuzzify_q4(const uint16_t w_uq1_15[FUZZY_TERMS]) {
   uint32_t w[FUZZY_TERMS];
   for (unsigned k = 0; k < FUZZY_TERMS; ++k) {
-    w[k] = w_q15[k] > Q15_ONE ? Q15_ONE : w_q15[k];   // saturate to 1.0
+    w[k] = w_uq1_15[k] > UQ1_15_ONE ? UQ1_15_ONE : w_uq1_15[k];   // saturate to 1.0
   }
   return defuzzify(w);
 }

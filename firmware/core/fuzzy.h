@@ -11,7 +11,9 @@
 /// unsigned division in the centroid.
 ///
 /// Q formats used here:
-///  - memberships and rule strengths: `_q15`, unsigned, 1.0 = 32768 (0..32768, held in uint16_t);
+///  - memberships and rule strengths: `_uq1_15` = UQ1.15: UNSIGNED, 16 bits, 15 fractional bits, value =
+///    raw / 32768, 1.0 = 32768, representable range [0, 65535/32768]; memberships and strengths use
+///    0..32768 (held in uint16_t). Not CMSIS `q15_t`, which is signed Q1.15 and cannot hold 1.0;
 ///  - C_semi: `_q4` = Q12.4, unsigned, LSB 1/16 N*s/m (100..1500 N*s/m -> 1600..24000).
 ///
 /// Term order everywhere: inputs NB, NS, Z, PS, PB = 0..4; output S, MS, M, MB, B = 0..4.
@@ -33,15 +35,15 @@ extern "C" {
 /// `term_lo` and `term_lo + 1`, and their memberships add up to exactly 1.0 (32768).
 typedef struct {
   uint8_t term_lo;     ///< index of the lower of the two active terms, 0..3
-  uint16_t mu_lo_q15;  ///< membership of term `term_lo`, Q15 (1.0 = 32768), 0..32768
-  uint16_t mu_hi_q15;  ///< membership of term `term_lo + 1`, Q15; mu_lo_q15 + mu_hi_q15 == 32768
+  uint16_t mu_lo_uq1_15;  ///< membership of term `term_lo`, UQ1.15 (1.0 = 32768), 0..32768
+  uint16_t mu_hi_uq1_15;  ///< membership of term `term_lo + 1`, UQ1.15; mu_lo_uq1_15 + mu_hi_uq1_15 == 32768
 } fuzzy_fuzz_t;
 
 /// Fuzzify the deflection error.
 /// @param e_um  deflection error, LSB 1 um; clamped to the universe [FUZZY_E_MIN_UM, FUZZY_E_MAX_UM]
 ///              (+-20000 um = +-0.02 m for the default spec).
 /// @return the two active terms and their memberships. Memberships are (x - c_i) * (2^31 / width_i)
-///         rounded to Q15 with a precomputed reciprocal (no division); error <= 0.5 LSB + 2^-16.
+///         rounded to UQ1.15 with a precomputed reciprocal (no division); error <= 0.5 LSB + 2^-16.
 ///         Exact 0 / 32768 at the centres. No overflow: (x - c_i) <= width_i, product < 2^32.
 fuzzy_fuzz_t fuzzy_fuzzify_e(int16_t e_um);
 
@@ -53,18 +55,18 @@ fuzzy_fuzz_t fuzzy_fuzzify_ec(int16_t ec_10umps);
 
 /// Membership of one term of e (convenience for tests and tools; the step uses fuzzy_fuzzify_e()).
 /// @param e_um  as fuzzy_fuzzify_e(); @param term 0..4 (NB..PB), other values give 0.
-/// @return membership, Q15 (1.0 = 32768).
-uint16_t fuzzy_membership_e_q15(int16_t e_um, unsigned term);
+/// @return membership, UQ1.15 (1.0 = 32768).
+uint16_t fuzzy_membership_e_uq1_15(int16_t e_um, unsigned term);
 
-/// Membership of one term of ec; see fuzzy_membership_e_q15().
-uint16_t fuzzy_membership_ec_q15(int16_t ec_10umps, unsigned term);
+/// Membership of one term of ec; see fuzzy_membership_e_uq1_15().
+uint16_t fuzzy_membership_ec_uq1_15(int16_t ec_10umps, unsigned term);
 
 /// One fired rule (of the at most 4 with non-zero antecedent support).
 typedef struct {
   uint8_t e_term;          ///< antecedent term of e, 0..4
   uint8_t ec_term;         ///< antecedent term of ec, 0..4
   uint8_t out_term;        ///< consequent term (rule table entry rule[ec_term][e_term]), 0..4
-  uint16_t strength_q15;   ///< firing strength min(mu_e, mu_ec), Q15 (1.0 = 32768); may be 0
+  uint16_t strength_uq1_15;   ///< firing strength min(mu_e, mu_ec), UQ1.15 (1.0 = 32768); may be 0
 } fuzzy_fired_rule_t;
 
 /// The 2x2 candidate rules of a step (the only ones that can have non-zero strength).
@@ -72,17 +74,17 @@ typedef struct {
 void fuzzy_fired_rules(int16_t e_um, int16_t ec_10umps, fuzzy_fired_rule_t fired[4]);
 
 /// Inference: min for AND, max aggregation per output term.
-/// @param w_q15  out: clip level of each output term S..B, Q15 (1.0 = 32768), 0..32768.
-void fuzzy_infer_q15(int16_t e_um, int16_t ec_10umps, uint16_t w_q15[FUZZY_TERMS]);
+/// @param w_uq1_15  out: clip level of each output term S..B, UQ1.15 (1.0 = 32768), 0..32768.
+void fuzzy_infer_uq1_15(int16_t e_um, int16_t ec_10umps, uint16_t w_uq1_15[FUZZY_TERMS]);
 
-/// Exact centroid of the union (max) of the output triangles clipped at w_q15 (REFERENCE.md §4 closed form).
-/// @param w_q15  clip level per output term, Q15; values above 32768 are saturated to 32768.
+/// Exact centroid of the union (max) of the output triangles clipped at w_uq1_15 (REFERENCE.md §4 closed form).
+/// @param w_uq1_15  clip level per output term, UQ1.15; values above 32768 are saturated to 32768.
 /// @return centroid in Q12.4 (1/16 N*s/m), rounded to nearest (within +-1 LSB), saturated to the
 ///         attainable range [FUZZY_OUT_ATTAIN_MIN_Q4, FUZZY_OUT_ATTAIN_MAX_Q4]; if all w are 0
 ///         (impossible for a Ruspini partition) FUZZY_OUT_DEFAULT_Q4.
 /// Scaling: term/overlap areas and moments in Q30 (x24), accumulated modulo 2^64 (bound checked by
 /// fuzzygen), both rounded to 32 bits by >> FUZZY_OUT_SHIFT, then one 32/32-bit division.
-uint16_t fuzzy_defuzzify_q4(const uint16_t w_q15[FUZZY_TERMS]);
+uint16_t fuzzy_defuzzify_q4(const uint16_t w_uq1_15[FUZZY_TERMS]);
 
 /// The controller step: C_semi for the deflection error and its rate. Pure function, no state.
 /// @param e_um       deflection error, LSB 1 um, clamped to +-20000 (+-0.02 m).

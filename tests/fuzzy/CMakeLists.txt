@@ -52,15 +52,18 @@ target_link_libraries(fuzzy_bench PRIVATE fuzzy_core_seat_fuzzy ${FUZZYLITE_LIB}
 target_compile_options(fuzzy_bench PRIVATE -Wno-unused-parameter -Wno-deprecated-declarations -Wno-overloaded-virtual)
 
 # Another spec through the whole generator -> firmware path: tables for tests/fuzzy/alt_spec.fcl are
-# generated at build time next to copies of fuzzy.{c,h} (so "fuzzy_tables.h" resolves to them).
+# generated at build time next to copies of fuzzy.{c,h} and fuzzy_table_types.h (so "fuzzy_tables.h"
+# resolves to them).
 set(_alt ${CMAKE_CURRENT_BINARY_DIR}/alt_spec)
 add_custom_command(
-  OUTPUT ${_alt}/fuzzy_tables.h ${_alt}/fuzzy_tables.c ${_alt}/fuzzy.c ${_alt}/fuzzy.h
+  OUTPUT ${_alt}/fuzzy_tables.h ${_alt}/fuzzy_tables.c ${_alt}/fuzzy.c ${_alt}/fuzzy.h ${_alt}/fuzzy_table_types.h
   COMMAND ${SEAT_PYTHON} ${PROJECT_SOURCE_DIR}/tools/fuzzygen ${CMAKE_CURRENT_SOURCE_DIR}/alt_spec.fcl
           --out-dir ${_alt} --export-dir ${_alt}
-  COMMAND ${CMAKE_COMMAND} -E copy ${PROJECT_SOURCE_DIR}/firmware/core/fuzzy.c ${PROJECT_SOURCE_DIR}/firmware/core/fuzzy.h ${_alt}/
+  COMMAND ${CMAKE_COMMAND} -E copy ${PROJECT_SOURCE_DIR}/firmware/core/fuzzy.c ${PROJECT_SOURCE_DIR}/firmware/core/fuzzy.h
+          ${PROJECT_SOURCE_DIR}/firmware/core/fuzzy_table_types.h ${_alt}/
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/alt_spec.fcl ${PROJECT_SOURCE_DIR}/tools/fuzzygen
           ${PROJECT_SOURCE_DIR}/firmware/core/fuzzy.c ${PROJECT_SOURCE_DIR}/firmware/core/fuzzy.h
+          ${PROJECT_SOURCE_DIR}/firmware/core/fuzzy_table_types.h
   COMMENT "fuzzygen: alt_spec.fcl -> ${_alt}"
   VERBATIM)
 add_library(fuzzy_core_alt STATIC ${_alt}/fuzzy.c ${_alt}/fuzzy_tables.c)

@@ -76,8 +76,8 @@ TEST(FuzzyAltSpec, MembershipsPartitionAndOutputRange) {
   for (int32_t x = -32768; x <= 32767; ++x) {
     uint32_t se = 0, sc = 0;
     for (unsigned t = 0; t < 5; ++t) {
-      se += fuzzy_membership_e_q15(static_cast<int16_t>(x), t);
-      sc += fuzzy_membership_ec_q15(static_cast<int16_t>(x), t);
+      se += fuzzy_membership_e_uq1_15(static_cast<int16_t>(x), t);
+      sc += fuzzy_membership_ec_uq1_15(static_cast<int16_t>(x), t);
     }
     ASSERT_EQ(se, 32768u) << x;
     ASSERT_EQ(sc, 32768u) << x;

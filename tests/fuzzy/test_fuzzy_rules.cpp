@@ -86,7 +86,7 @@ TEST(FuzzyRules, AtMostFourRulesFire) {
     uint32_t w_expect[5] = {};
     for (unsigned j = 0; j < 5; ++j)
       for (unsigned i = 0; i < 5; ++i) {
-        const uint32_t s = std::min(fuzzy_membership_e_q15(e, i), fuzzy_membership_ec_q15(ec, j));
+        const uint32_t s = std::min(fuzzy_membership_e_uq1_15(e, i), fuzzy_membership_ec_uq1_15(ec, j));
         if (s > 0) ++fired;
         w_expect[paper::kRule[j][i]] = std::max(w_expect[paper::kRule[j][i]], s);
       }
@@ -98,12 +98,12 @@ TEST(FuzzyRules, AtMostFourRulesFire) {
     int nz = 0;
     for (const auto &r : fr) {
       EXPECT_EQ(r.out_term, paper::kRule[r.ec_term][r.e_term]);
-      EXPECT_EQ(r.strength_q15, std::min(fuzzy_membership_e_q15(e, r.e_term), fuzzy_membership_ec_q15(ec, r.ec_term)));
-      nz += r.strength_q15 > 0;
+      EXPECT_EQ(r.strength_uq1_15, std::min(fuzzy_membership_e_uq1_15(e, r.e_term), fuzzy_membership_ec_uq1_15(ec, r.ec_term)));
+      nz += r.strength_uq1_15 > 0;
     }
     ASSERT_EQ(nz, fired);
     uint16_t w[5];
-    fuzzy_infer_q15(e, ec, w);
+    fuzzy_infer_uq1_15(e, ec, w);
     for (int k = 0; k < 5; ++k) ASSERT_EQ(w[k], w_expect[k]) << e << " " << ec << " k=" << k;
   }
   EXPECT_EQ(max_fired, 4);  // the bound is reached (inside a cell)
@@ -117,7 +117,7 @@ TEST(FuzzyRules, StrengthsMatchTheReference) {
     const auto ec = static_cast<int16_t>(dc(rng));
     uint16_t w[5];
     double wr[5];
-    fuzzy_infer_q15(e, ec, w);
+    fuzzy_infer_uq1_15(e, ec, w);
     fuzzy_ref_strengths(fuzzy_ref_default_spec(), e * 1e-6, ec * 1e-5, wr);
     for (int k = 0; k < 5; ++k) ASSERT_NEAR(w[k], wr[k] * 32768.0, 1.0) << e << " " << ec;
   }

@@ -4,10 +4,13 @@
 /// @file fuzzy_tables.h
 /// Constant tables of the fixed-point fuzzy controller (fuzzy.c) and, as initialiser macros, the
 /// same spec in SI units for the host reference (fuzzy_ref.c). Function block: seat_fuzzy.
+/// The table types and the objects' declarations: firmware/core/fuzzy_table_types.h.
 #ifndef SEAT_FUZZY_TABLES_H
 #define SEAT_FUZZY_TABLES_H
 
 #include <stdint.h>
+
+#include "fuzzy_table_types.h"  /* the table types and objects, shared by every spec (hand-written) */
 
 /// uint16 hash of the spec that runs: CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF) of the ASCII text
 /// "e_um=-20000,-10000,0,10000,20000;ec_10umps=-30000,-15000,0,15000,30000;c_semi_q4=1600,6400,12800,19200,24000;rule=2013120113140233012021114"
@@ -36,25 +39,6 @@
 #define FUZZY_SPEC_OUT_CENTRES_NSPM {100.0, 400.0, 800.0, 1200.0, 1500.0}
 #define FUZZY_SPEC_RULE {{2, 0, 1, 3, 1}, {2, 0, 1, 1, 3}, {1, 4, 0, 2, 3}, {3, 0, 1, 2, 0}, {2, 1, 1, 1, 4}}
 
-/// An input partition: 5 centres (integer sensor units) and, per segment [c_i, c_(i+1)], the
-/// reciprocal round(2^31 / (c_(i+1) - c_i)) so that mu_q15 = ((x - c_i) * recip + 2^15) >> 16.
-typedef struct {
-  int16_t centre[5];       ///< term centres NB..PB, sensor LSB
-  uint32_t recip_q31[4];   ///< 2^31 / segment width, rounded
-} fuzzy_input_table_t;
-
-/// The output partition: coefficients of the closed-form centroid (fuzzy.c), in Q12.4 (q4) or q4 * q4
-/// (q8) relative to centre[0]. Half-widths L_k = c_k - c_(k-1), R_k = c_(k+1) - c_k with L_0 = R_4 = 0
-/// (right-angled end sets), U_k = c_k - c_0, pair width D_k = c_(k+1) - c_k.
-typedef struct {
-  uint16_t centre_q4[5];   ///< term centres S..B, Q12.4
-  uint32_t a_g_q4[5];      ///< 12 (L_k + R_k): coefficient of G_k in the area (x24)
-  uint32_t m_g_q8[5];      ///< 12 U_k (L_k + R_k): coefficient of G_k in the moment (x24)
-  int32_t m_p_q8[5];       ///< 4 (R_k^2 - L_k^2): coefficient of P_k in the moment (x24)
-  uint32_t a_h_q4[4];      ///< 6 D_k: coefficient of H_k (overlap of k, k+1) in the area (x24)
-  uint32_t m_h_q8[4];      ///< 3 D_k (2 U_k + D_k): coefficient of H_k in the moment (x24)
-} fuzzy_output_table_t;
-
 /// Area and moment (64-bit) are rounded to 32 bits by >> FUZZY_OUT_SHIFT before the one division.
 #define FUZZY_OUT_SHIFT 32u
 
@@ -63,14 +47,5 @@ typedef struct {
 #define FUZZY_TABLE_EC_INIT {{-30000, -15000, 0, 15000, 30000}, {143166u, 143166u, 143166u, 143166u}}
 #define FUZZY_TABLE_OUT_INIT {{1600u, 6400u, 12800u, 19200u, 24000u}, {57600u, 134400u, 153600u, 134400u, 57600u}, {0u, 645120000u, 1720320000u, 2365440000u, 1290240000u}, {92160000, 71680000, 0, -71680000, -92160000}, {28800u, 38400u, 38400u, 28800u}, {69120000u, 307200000u, 552960000u, 576000000u}}
 #define FUZZY_RULE_INIT {{2u, 0u, 1u, 3u, 1u}, {2u, 0u, 1u, 1u, 3u}, {1u, 4u, 0u, 2u, 3u}, {3u, 0u, 1u, 2u, 0u}, {2u, 1u, 1u, 1u, 4u}}
-
-/// Partition of e (LSB 1 um).
-extern const fuzzy_input_table_t fuzzy_table_e;
-/// Partition of ec (LSB 10 um/s).
-extern const fuzzy_input_table_t fuzzy_table_ec;
-/// Output partition of C_semi.
-extern const fuzzy_output_table_t fuzzy_table_out;
-/// Rule table, rule[ec][e] = output term 0=S..4=B (Tab. 2: rows ec, columns e).
-extern const uint8_t fuzzy_rule[5][5];
 
 #endif  /* SEAT_FUZZY_TABLES_H */
