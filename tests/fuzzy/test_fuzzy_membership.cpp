@@ -22,7 +22,8 @@ TEST(FuzzyMembership, OneAtCentresZeroAtNeighbours) {
     const auto e = static_cast<int16_t>(paper::kECentresUm[k]);
     const auto ec = static_cast<int16_t>(paper::kEcCentres10umps[k]);
     for (unsigned t = 0; t < 5; ++t) {
-      EXPECT_EQ(fuzzy_membership_e_uq1_15(e, t), t == static_cast<unsigned>(k) ? kOne : 0u) << "e k=" << k << " t=" << t;
+      EXPECT_EQ(fuzzy_membership_e_uq1_15(e, t), t == static_cast<unsigned>(k) ? kOne : 0u)
+          << "e k=" << k << " t=" << t;
       EXPECT_EQ(fuzzy_membership_ec_uq1_15(ec, t), t == static_cast<unsigned>(k) ? kOne : 0u) << "ec k=" << k;
     }
   }

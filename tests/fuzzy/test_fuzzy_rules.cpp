@@ -98,7 +98,8 @@ TEST(FuzzyRules, AtMostFourRulesFire) {
     int nz = 0;
     for (const auto &r : fr) {
       EXPECT_EQ(r.out_term, paper::kRule[r.ec_term][r.e_term]);
-      EXPECT_EQ(r.strength_uq1_15, std::min(fuzzy_membership_e_uq1_15(e, r.e_term), fuzzy_membership_ec_uq1_15(ec, r.ec_term)));
+      EXPECT_EQ(r.strength_uq1_15,
+                std::min(fuzzy_membership_e_uq1_15(e, r.e_term), fuzzy_membership_ec_uq1_15(ec, r.ec_term)));
       nz += r.strength_uq1_15 > 0;
     }
     ASSERT_EQ(nz, fired);

@@ -15,8 +15,9 @@
 ///   own timer baseline (seat_timer_baseline, tools/sil_timer.py). --stats gets ticks, skipped periods, CPU.
 /// Start-up: the run begins when the plant's first HELLO has been answered (the plant repeats HELLO until
 ///   then and sends nothing else before; a repeated HELLO later is answered again).
-/// Exit: on SIGINT/SIGTERM, on the plant's BYE, after --duration (realtime), or when no frame arrived for
-/// --timeout-ms (the plant went away; default 5000 ms). Blocking waits only, never a busy loop.
+/// Exit: on SIGINT/SIGTERM, on the plant's BYE, after --duration (realtime, counted from the handshake), or
+/// when no frame arrived for --timeout-ms (no plant, or it went away; default 5000 ms). Blocking waits only,
+/// never a busy loop.
 /// Exit status: 0 clean (BYE, signal or duration), 2 bad arguments, 3 plant-gone timeout, 4 bus error,
 /// 5 lockstep integrity: a data frame the plant announced in SYNC did not arrive within 2 s (lost by the
 /// OS), or more arrived than it sent (cross-talk) — the run stops instead of silently differing.

@@ -18,7 +18,7 @@
 // One pair of converters per message. C = cantools struct name stem, L = lcm-gen type, COPY_TO/COPY_FROM
 // copy the fields (with the explicit narrowing casts -Wconversion asks for; ranges are the DBC's).
 #define SIL_MAP_PAIR(NAME, C, L, COPY_TO, COPY_FROM, ID)                                                  \
-    static int NAME##_to_lcm(const seat_can_frame_t *f, uint8_t *buf, int maxlen) {                           \
+    static int NAME##_to_lcm(const seat_can_frame_t *f, uint8_t *buf, int maxlen) {                      \
         struct seat_can_##C##_t c;                                                                        \
         if (seat_can_##C##_unpack(&c, f->data, f->len) != 0) {                                            \
             return -1;                                                                                    \
@@ -28,7 +28,7 @@
         COPY_TO;                                                                                          \
         return L##_encode(buf, 0, maxlen, &m);                                                            \
     }                                                                                                     \
-    static int NAME##_from_lcm(const void *buf, int len, seat_can_frame_t *f) {                                \
+    static int NAME##_from_lcm(const void *buf, int len, seat_can_frame_t *f) {                           \
         L m;                                                                                              \
         if (L##_decode(buf, 0, len, &m) < 0) {                                                            \
             return -1;                                                                                    \

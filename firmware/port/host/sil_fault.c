@@ -185,7 +185,8 @@ static void emit(seat_can_frame_t *out, unsigned max, unsigned *n, const seat_ca
     }
 }
 
-unsigned sil_fault_apply(sil_fault_t *inj, int64_t now_ms, const seat_can_frame_t *in, seat_can_frame_t *out, unsigned max) {
+unsigned sil_fault_apply(sil_fault_t *inj, int64_t now_ms, const seat_can_frame_t *in, seat_can_frame_t *out,
+                         unsigned max) {
     unsigned n = 0;
     const sil_fault_spec_t *s = &inj->spec;
     // 1. Release delayed frames that are due.

@@ -77,7 +77,8 @@ void sil_fault_init(sil_fault_t *inj, const sil_fault_spec_t *spec, unsigned dir
 
 /// Pass @p in (may be NULL: only release due frames) sent at simulated time @p now_ms through the
 /// injector; writes the frames to deliver now, in order, to @p out (at most @p max). @return their count.
-unsigned sil_fault_apply(sil_fault_t *inj, int64_t now_ms, const seat_can_frame_t *in, seat_can_frame_t *out, unsigned max);
+unsigned sil_fault_apply(sil_fault_t *inj, int64_t now_ms, const seat_can_frame_t *in, seat_can_frame_t *out,
+                         unsigned max);
 
 #ifdef __cplusplus
 }

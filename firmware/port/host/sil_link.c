@@ -247,7 +247,8 @@ int sil_link_step(sil_link_t *l, int64_t step, const seat_can_frame_t *sensor, s
     if (send_up(l, step, sensor, err, errlen) != 0) {
         return -1;
     }
-    seat_can_frame_t sync = sil_frame_step_aux(SIL_CAN_ID_SYNC, (uint32_t)step, (uint32_t)(l->st.data_tx & 0xFFFFFFFFu));
+    seat_can_frame_t sync =
+        sil_frame_step_aux(SIL_CAN_ID_SYNC, (uint32_t)step, (uint32_t)(l->st.data_tx & 0xFFFFFFFFu));
     if (sil_bus_send(l->bus, &sync) != 0) {
         errf(err, errlen, "sil_link: cannot send on the bus: ", strerror(errno));
         return -1;
