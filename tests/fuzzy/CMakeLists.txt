@@ -1,4 +1,4 @@
-# Fuzzy controller tests (owner: FUZZY). GoogleTest suites Fuzzy* (ctest -R Fuzzy), the generated-file
+# Fuzzy controller tests. GoogleTest suites Fuzzy* (ctest -R Fuzzy), the generated-file
 # freshness check, the seat_fuzzy_eval CLI check. fuzzygen's own tests are pytest: tests/fuzzy/test_fuzzygen.py.
 find_program(FUZZYLITE_CLI fuzzylite REQUIRED)
 
