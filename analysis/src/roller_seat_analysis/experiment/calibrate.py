@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from roller_seat_analysis.constants import PAPER_PSD_PEAK_HZ, PASSIVE
-from roller_seat_analysis.experiment import cli_options, paths
+from roller_seat_analysis.experiment import cli_options
 from roller_seat_analysis.experiment.spec import PROFILES, Spec, SpecError, _line_of, expand_range, format_value, make_run
 
 SEATS = PASSIVE  # the calibration targets are the passive seats
@@ -464,22 +464,18 @@ def main(argv=None) -> int:
     cli_options.add_shared(ap, out_help="output folder (calibration.{json,md,png}, chosen.toml, sweep/)")
     a = ap.parse_args(argv)
     if a.workers is not None and a.workers < 1:
-        print(f"plant_sim/calibrate: {cli_options.shared_problem(a, need_plant=False)}", file=sys.stderr)
-        return 2
+        return ap.fail(cli_options.shared_problem(a, need_plant=False))
     try:
         cal = load_calibration_spec(a.spec)
     except SpecError as e:
-        print(f"plant_sim/calibrate: {e}", file=sys.stderr)
-        return 2
-    plant = cli_options.plant_of(a)
+        return ap.fail(e)
     problem = cli_options.shared_problem(a)
     if problem:
-        print(f"plant_sim/calibrate: {problem}", file=sys.stderr)
-        return 2
+        return ap.fail(problem)
+    plant = cli_options.plant_of(a)
     out = Path(a.out)
     if out.exists() and not out.is_dir():
-        print(f"plant_sim/calibrate: -o {out}: exists and is not a folder", file=sys.stderr)
-        return 2
+        return ap.fail(f"-o {out}: exists and is not a folder")
     from roller_seat_analysis.experiment.sweep import dask_client, run_sweep
     points, rows = grid_points(cal), []
     spacing = initial_spacing(cal)

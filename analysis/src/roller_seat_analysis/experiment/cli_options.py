@@ -20,6 +20,11 @@ class Parser(argparse.ArgumentParser):
         sys.stderr.write(f"{self.prog}: error: {message} (see {self.prog} --help)\n")
         sys.exit(2)
 
+    def fail(self, problem) -> int:
+        """Print ``PROG: PROBLEM`` (one line) on stderr; returns the exit status 2 of bad input."""
+        sys.stderr.write(f"{self.prog}: {problem}\n")
+        return 2
+
 
 def add_shared(ap: argparse.ArgumentParser, *, out_help: str = "output folder", out_default: str | None = None,
                workers: bool = True, workers_aliases: tuple = (), workers_default: int | None = None,

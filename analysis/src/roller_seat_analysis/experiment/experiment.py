@@ -20,7 +20,6 @@ recommendation on 3 masses + 3 speeds, 10 s runs, seeds 1-3.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import shutil
@@ -91,11 +90,11 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     t_start = time.perf_counter()
     out = Path(a.out)
-    plant = cli_options.plant_of(a)
     problem = cli_options.shared_problem(a)
     if problem:
         print(f"experiment: {problem}", file=sys.stderr)
         return 2
+    plant = cli_options.plant_of(a)
     duration = a.duration or (20.0 if a.quick else 60.0)
     mode = "fast" if a.fast else a.bus
     sil_note = ""

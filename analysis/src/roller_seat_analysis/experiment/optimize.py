@@ -45,7 +45,6 @@ rule tables), ``result.json``, ``history.csv`` (best per generation), ``evals.js
 """
 from __future__ import annotations
 
-import argparse
 import contextlib
 import csv
 import json
@@ -449,16 +448,13 @@ def main(argv=None) -> int:
         cfg = load_opt_spec(a.spec)
         fcl.read_rules(Path(cfg["fcl"]).read_text())
     except SpecError as e:
-        print(f"tools/optimize: {e}", file=sys.stderr)
-        return 2
+        return ap.fail(e)
     except (OSError, fcl.FclError) as e:
-        print(f"tools/optimize: {cfg['fcl']}: {e}", file=sys.stderr)
-        return 2
-    plant = cli_options.plant_of(a)
+        return ap.fail(f"{cfg['fcl']}: {e}")
     problem = cli_options.shared_problem(a)
     if problem:
-        print(f"tools/optimize: {problem}", file=sys.stderr)
-        return 2
+        return ap.fail(problem)
+    plant = cli_options.plant_of(a)
     r = optimize(cfg, a.out, workers=a.workers, scheduler=a.scheduler, plant=plant, progress=not a.no_progress)
     print(f"tools/optimize: mean a_w {r['before_mean_a_w_mps2']:.4f} -> {r['after_mean_a_w_mps2']:.4f} m/s^2; "
           f"{Path(a.out) / 'best.fcl'}, report {Path(a.out) / 'report.md'}")

@@ -27,7 +27,6 @@ The plant is ``--plant``, else :func:`roller_seat_analysis.experiment.paths.plan
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import os

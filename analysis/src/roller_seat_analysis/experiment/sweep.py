@@ -233,22 +233,15 @@ def main(argv=None) -> int:
     cli_options.add_shared(ap, out_help="output folder (results.csv/.parquet, runs.jsonl)")
     a = ap.parse_args(argv)
     if a.workers is not None and a.workers < 1:
-        print(f"tools/sweep: {cli_options.shared_problem(a, need_plant=False)}", file=sys.stderr)
-        return 2
+        return ap.fail(cli_options.shared_problem(a, need_plant=False))
     try:
         spec = load_spec(a.spec)
     except SpecError as e:
-        print(f"tools/sweep: {e}", file=sys.stderr)
-        return 2
-    problem = _out_problem(a.out)
+        return ap.fail(e)
+    problem = _out_problem(a.out) or cli_options.shared_problem(a)
     if problem:
-        print(f"tools/sweep: {problem}", file=sys.stderr)
-        return 2
+        return ap.fail(problem)
     plant = cli_options.plant_of(a)
-    problem = cli_options.shared_problem(a)
-    if problem:
-        print(f"tools/sweep: {problem}", file=sys.stderr)
-        return 2
     rows = run_sweep(spec, a.out, scheduler=a.scheduler, workers=a.workers, plant=plant,
                      progress=not a.no_progress)
     bad = [r for r in rows if r.get("status") != "ok"]
