@@ -119,3 +119,16 @@ def test_bad_arguments_exit_2_and_leave_the_output_alone(tmp_path, args, needle)
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], p.stderr
     assert (out / "keep.txt").read_text() == "user data" and sorted(out.iterdir()) == [out / "keep.txt"]
+
+
+def test_no_run_sets_one_key_to_two_values():
+    """Each run passes its --set overrides as one value per key (runner.plant_command): no variation, with
+    any decomposition component, may give one key two different values."""
+    from roller_seat_analysis.experiment import sensitivity as S
+
+    for v in S.variations():
+        for comp, extra in S.COMPONENT_SETS.items():
+            seen = {}
+            for s in v["sets"] + extra:
+                k, x = s.split("=", 1)
+                assert seen.setdefault(k, x) == x, (v["name"], comp, k)

@@ -45,7 +45,8 @@ import numpy as np
 from roller_seat_analysis import logs, metrics
 from roller_seat_analysis.constants import (PAPER_A_W_REDUCTION_PCT, PAPER_PSD_PEAK_HZ, PAPER_PSD_PEAK_M2PS3,
                                             PSD_BAND_HZ, SEATS)
-from roller_seat_analysis.experiment import cli_options, paths
+from roller_seat_analysis.experiment import cli_options, paths, runner
+from roller_seat_analysis.experiment.spec import make_run
 
 TOP = paths.ROOT
 COMPONENTS = ("full", "road", "exciter")          # full run, road only (exciter off), exciter only (road off)
@@ -281,12 +282,11 @@ def analyse(csv: Path, drum_hz: float) -> dict:
 def run_one(task: dict) -> dict:
     """Run roller_plant for one task (in a worker process), analyse it, delete the CSV; returns the row."""
     csv = Path(task["work"]) / f"{task['id']}.csv"
-    args = [task["plant"], "--seat", task["seat"], "--duration", str(task["duration"]),
-            "--seed", str(task["seed"]), "--out", str(csv)]
+    params = {"seat": task["seat"], "duration": float(task["duration"]), "seed": int(task["seed"])}
     if task["controller"] != "none":
-        args += ["--controller", task["controller"]]
-    for s in task["sets"]:
-        args += ["--set", s]
+        params["controller"] = task["controller"]
+    sets = dict(s.split("=", 1) for s in task["sets"])     # no variation sets a key twice (a test checks it)
+    args = runner.plant_command(make_run(params, sets), task["plant"], str(csv))
     row = {k: task[k] for k in ("variation", "seat", "controller", "component", "seed", "sets")}
     t0 = time.monotonic()
     p = subprocess.run(args, capture_output=True, text=True)
