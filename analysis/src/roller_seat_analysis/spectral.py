@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import signal
 
+from roller_seat_analysis.constants import PSD_BAND_HZ
+
 __all__ = ["nperseg_for", "psd", "peak", "WelchAccumulator"]
 
 
@@ -53,7 +55,7 @@ def psd(acc_mps2, fs_hz: float, resolution_hz: float = 0.1):
     return acc.result()
 
 
-def peak(f_hz, pxx, band=(0.5, 4.0)):
+def peak(f_hz, pxx, band=PSD_BAND_HZ):
     """Largest PSD value inside a closed frequency band.
 
     Parameters
@@ -61,7 +63,7 @@ def peak(f_hz, pxx, band=(0.5, 4.0)):
     f_hz, pxx : array_like
         Output of :func:`psd`.
     band : (float, float)
-        ``(low, high)`` in Hz, inclusive.
+        ``(low, high)`` in Hz, inclusive (default: the paper's band, :data:`roller_seat_analysis.constants.PSD_BAND_HZ`).
 
     Returns
     -------

@@ -44,7 +44,6 @@ from roller_seat_analysis.constants import PAPER_PSD_PEAK_HZ, PASSIVE
 from roller_seat_analysis.experiment import cli_options
 from roller_seat_analysis.experiment.spec import PROFILES, Spec, SpecError, _line_of, expand_range, format_value, make_run
 
-SEATS = PASSIVE  # the calibration targets are the passive seats
 TARGET_KEYS = {"psd_peak_m2ps3": (1e-6, 100.0), "psd_tolerance": (0.01, 1.0), "e_p95_max_m": (1e-4, 0.2),
                "ec_p95_max_mps": (1e-3, 5.0), "floor_a_w_max_mps2": (0.01, 50.0)}
 OBJ_KEYS = {"prior_weight": (0.0, 10.0), "hinge_scale": (1e-3, 10.0)}
@@ -213,7 +212,7 @@ def sweep_spec(cal: dict, points: list | None = None) -> Spec:
     """The sweep of the calibration: every grid point x seat (ps, ps_qzss) x seed."""
     runs = []
     for pt in (grid_points(cal) if points is None else points):
-        for seat in SEATS:
+        for seat in PASSIVE:  # the calibration runs the passive seats
             for seed in cal["seeds"]:
                 runs.append(make_run({"seat": seat, "profile": cal["profile"], "duration": float(cal["duration_s"]),
                                       "seed": seed}, dict(pt)))
