@@ -12,6 +12,16 @@ logs
     MDF4), LCM eventlogs, candump ``-L`` logs (DBC decode; the DBC and LCM types ship as package data).
 summary
     Streaming one-pass summary of a log (all metrics in bounded memory).
+metrics
+    The one ride-metrics function of a plant run (:func:`metrics.plant_metrics`) and its schema.
+constants
+    Seats, the paper's reference figures (with their table/figure), the PSD band.
+fcl
+    The controller FCL's lexer, parser and validation (``tools/fuzzygen`` uses it).
+experiment
+    Sweeps on Dask, the rule optimiser, the calibration, the sensitivity study, the controller surface and
+    the paper reproduction (behind ``tools/sweep``, ``tools/optimize``, ``plant_sim/calibrate``,
+    ``plant_sim/run_sensitivity``, ``tools/controller_surface``, ``tools/experiment``).
 report
     HTML report with embedded PNG plots.
 cli

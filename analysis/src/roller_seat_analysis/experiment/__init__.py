@@ -1,6 +1,7 @@
 """Experiment tooling of the seat-suspension project: sweeps on Dask, rule optimisation, the main report.
 
-The package sits behind three thin scripts (see the README):
+The package sits behind thin scripts (see the README); the shared options (``-o/--out``, ``--workers``,
+``--scheduler``, ``--plant``, ``--no-progress``) come from :mod:`roller_seat_analysis.experiment.cli_options`:
 
 ``tools/sweep SPEC.toml -o DIR``
     :mod:`roller_seat_analysis.experiment.sweep` -- expand a TOML sweep spec (:mod:`roller_seat_analysis.experiment.spec`) into plant runs,
@@ -13,6 +14,9 @@ The package sits behind three thin scripts (see the README):
 ``tools/experiment``
     :mod:`roller_seat_analysis.experiment.experiment` -- the paper reproduction: the four seats at the paper point (``sas*``
     through the SIL), the ``float`` controller, the Fig. 10 sweeps, and the report (:mod:`roller_seat_analysis.experiment.report`).
+``plant_sim/calibrate``, ``plant_sim/run_sensitivity``, ``tools/controller_surface``
+    :mod:`roller_seat_analysis.experiment.calibrate`, :mod:`roller_seat_analysis.experiment.sensitivity`,
+    :mod:`roller_seat_analysis.experiment.controller_surface`.
 
 Run as ``.venv/bin/python -m roller_seat_analysis.experiment {sweep,optimize,experiment,calibrate} ...``.
 """
