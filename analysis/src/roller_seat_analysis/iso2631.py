@@ -264,8 +264,8 @@ class WeightedStats:
             self._peak_w = max(self._peak_w, float(np.max(np.abs(aw))))
             ext = np.concatenate([self._tail, sq])
             cs = np.concatenate([[0.0], np.cumsum(ext)])
-            j = np.arange(self._tail.size, ext.size)
-            win = cs[j + 1] - cs[j + 1 - self._n_win]
+            lo, hi = self._tail.size + 1, ext.size + 1   # window sums ending at each new sample (slices, not a gather)
+            win = cs[lo:hi] - cs[lo - self._n_win:hi - self._n_win]
             self._max_win = max(self._max_win, float(np.max(win)))
             self._tail = ext[ext.size - (self._n_win - 1):] if self._n_win > 1 else self._tail
         return aw

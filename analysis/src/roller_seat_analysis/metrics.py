@@ -47,9 +47,12 @@ def column(data, name: str) -> np.ndarray:
 
 
 def read_columns(csv_path) -> dict:
-    """The plant CSV's :data:`COLS` as float arrays, read and validated by :func:`roller_seat_analysis.logs.read_plant_csv`."""
-    data = logs.read_plant_csv(str(csv_path))
-    return {c: column(data, c) for c in COLS}
+    """The plant record's :data:`COLS` (CSV or ``.npy``) as contiguous float arrays, read and validated by
+    :func:`roller_seat_analysis.logs.read_plant_csv`."""
+    data = logs.read_plant_csv(str(csv_path), columns=COLS)  # only the columns the metrics use are read and checked
+    # contiguous copies: the .npy record's columns are strided views of its rows, on which the metrics
+    # take 4x longer than the copy costs (tools/bench sweep)
+    return {c: np.ascontiguousarray(column(data, c)) for c in COLS}
 
 
 def sample_rate_hz(t_s: np.ndarray) -> float:

@@ -20,8 +20,11 @@ from roller_seat_analysis.experiment.spec import PARAMS, Run, format_value
 #: exit codes of roller_plant (plant contract)
 EXIT_TEXT = {2: "bad input", 3: "divergence"}
 
-#: file name of a run's plant record in its work folder
-RECORD_NAME = "plant.csv"
+#: file name of a run's plant record in its temporary work folder: the plant's binary ``.npy`` record (the
+#: same columns and doubles as its CSV; read with numpy.load, no text parsing)
+RECORD_NAME = "plant.npy"
+#: file name of a kept run's record (``keep_csv = true``): the CSV, for users
+KEPT_NAME = "plant.csv"
 
 
 def plant_command(run: Run, plant: str, out_csv: str) -> list:
@@ -82,8 +85,8 @@ def execute(run: Run, run_id: str, plant: str | None = None, sil: str | None = N
     plant, sil : str, optional
         Paths of ``roller_plant`` and ``tools/sil`` (defaults: :mod:`roller_seat_analysis.experiment.paths`).
     keep_dir : str, optional
-        Keep the run's files under ``keep_dir/<run_id>/`` (plant.csv, meta, logs); otherwise a temporary
-        folder on the worker is removed after the metrics are computed.
+        Keep the run's files under ``keep_dir/<run_id>/`` (plant.csv, meta, logs); otherwise the plant
+        writes its ``.npy`` record into a temporary folder on the worker, removed after the metrics.
     skip_s : float
         Transient discarded before the metrics, s.
     timeout_s : float, optional
@@ -104,7 +107,7 @@ def execute(run: Run, run_id: str, plant: str | None = None, sil: str | None = N
         work = Path(tempfile.mkdtemp(prefix=f"seat-run-{run_id}-"))
     transport = p.get("transport", "plant")
     if transport == "plant":
-        csv = work / RECORD_NAME
+        csv = work / (KEPT_NAME if keep_dir else RECORD_NAME)
         cmd = plant_command(run, plant, str(csv))
     else:
         csv = work / "plant.csv"  # tools/sil writes DIR/plant.csv
