@@ -58,7 +58,8 @@ def dask_client(scheduler: str | None = None, workers: int | None = None):
     # Scheduler and workers keep their scratch space (locks, spill) in one folder, removed with the cluster.
     scratch = tempfile.mkdtemp(prefix="seat-dask-")
     try:
-        with dask.config.set({"temporary-directory": scratch}):
+        # no statistical profiler in the workers: it samples every thread 100 times a second, for nobody
+        with dask.config.set({"temporary-directory": scratch, "distributed.worker.profile.enabled": False}):
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=False, dashboard_address=None,
                                    silence_logs=40, local_directory=scratch)
             client = Client(cluster)
