@@ -367,6 +367,8 @@ void Simulator::advance(int i) {
     ++stats_.steps;
     int hit = -1;
     double hit_theta = 2.0;
+    bool have_xe = false;  // xe is the partial step to hit_theta (evaluated by the search)
+    State xe, xbb;
     for (int j = 0; j < n_ev; ++j) {
       const double gb = gfun(x1, t + rem, j);
       if (!(gb > 0.0)) continue;
@@ -376,6 +378,7 @@ void Simulator::advance(int i) {
       double a = 0.0, fa = std::min(gfun(*xp, t, j), 0.0), bb = 1.0, fb = gb;
       if (fa == 0.0) fa = -1e-300;
       int side = 0;
+      bool have_xbb = false;  // xbb = step(x, t, bb*rem) for bb < 1
       for (int itn = 0; itn < 50 && (bb - a) * rem > tol; ++itn) {
         double c = (a * fb - bb * fa) / (fb - fa);
         if (!(c > a && c < bb)) c = 0.5 * (a + bb);
@@ -386,6 +389,8 @@ void Simulator::advance(int i) {
         if (fc > 0.0) {
           bb = c;
           fb = fc;
+          xbb = xc;
+          have_xbb = true;
           if (side == 1) fa *= 0.5;
           side = 1;
         } else {
@@ -398,6 +403,8 @@ void Simulator::advance(int i) {
       if (bb < hit_theta) {
         hit_theta = bb;
         hit = j;
+        have_xe = have_xbb;
+        if (have_xbb) xe = xbb;
       }
     }
     if (hit < 0) {
@@ -406,8 +413,7 @@ void Simulator::advance(int i) {
     }
     // advance to the event (just past the crossing) and switch that half's phase [D5] or branch [N5]
     const double hs = hit_theta * rem;
-    State xe;
-    step(*xp, k1, t, hs, -1, -1, &xe);
+    if (!have_xe) step(*xp, k1, t, hs, -1, -1, &xe);  // else: the same step, already taken by the search
     t += hs;
     rem -= hs;
     regular = false;
