@@ -77,6 +77,7 @@ Simulator::Simulator(const Params &p, Seat seat)
 void Simulator::set_command(double c) {
   c_cmd_ = c;
   cache_in_.c_cmd_Nspm = c;  // the cached road/exciter inputs stay valid, only the command changes
+  start_in_.c_cmd_Nspm = c;
   k1_valid_ = false;
   if (model_.params().actuator.tau_s <= 0.0) x_[kCact] = c;
 }
@@ -116,8 +117,14 @@ void Simulator::inputs_at(double t, int j, Model::Inputs *in) const {
 void Simulator::inputs_cached(double t, int j, Model::Inputs *in) {
   if (t == cache_t_) {
     *in = cache_in_;
+  } else if (j < 0 && t == start_t_) {  // what inputs_at(t, -1) returned for this t (the partial steps' start)
+    *in = start_in_;
   } else {
     inputs_at(t, j, in);
+    if (j < 0) {
+      start_t_ = t;
+      start_in_ = *in;
+    }
   }
 }
 
@@ -269,7 +276,15 @@ void Simulator::etd4(const State &x0, const State &k1, double t0, double h, int 
   const double hh = 0.5 * h, h6 = h / 6.0;
   if (any_load) {
     inputs_cached(t0, jm >= 0 ? jm - 1 : -1, &in0);
-    drum_road_accel(t0, false, qdd0);
+    if (t0 == qdd_start_t_) {  // the event search's partial steps share their start
+      qdd0[0] = qdd_start_[0];
+      qdd0[1] = qdd_start_[1];
+    } else {
+      drum_road_accel(t0, false, qdd0);
+      qdd_start_t_ = t0;
+      qdd_start_[0] = qdd0[0];
+      qdd_start_[1] = qdd0[1];
+    }
     drum_road_accel(t0 + hh, true, qddm);
     drum_road_accel(t0 + h, true, qdd1);
   }
@@ -447,6 +462,7 @@ void Simulator::advance(int i) {
 bool Simulator::step_1ms(std::string *why) {
   const double t0 = static_cast<double>(k_) * 1e-3;
   road_.advance_to(t0 + 1e-3);
+  start_t_ = qdd_start_t_ = -1e300;  // look-ups of the last millisecond (the road buffer moved on)
   const double t1 = static_cast<double>(k_ + 1) * 1e-3;  // = time() after this step
   exc_sin_next_ = std::sin(model_.exciter_omega() * t1);
   const double exc_cos_next = std::cos(model_.exciter_omega() * t1);

@@ -73,6 +73,10 @@ class Simulator {
   Stats stats_;
   double cache_t_ = -1e300;  ///< time of cache_in_ (inputs at the end of the last step)
   Model::Inputs cache_in_{};
+  double start_t_ = -1e300;     ///< time of start_in_: inputs_at(start_t_, -1), the event search's step start
+  Model::Inputs start_in_{};
+  double qdd_start_t_ = -1e300;  ///< time of qdd_start_: drum_road_accel(t, right limit) at an ETDRK4 step start
+  double qdd_start_[2] = {0, 0};
   State k1_out_;             ///< f(x_, t_k) computed by sample(): the next step's first stage
   bool k1_valid_ = false;    ///< k1_out_ belongs to the current x_, time, phases and command
   std::vector<double> exc_cos_tau_, exc_sin_tau_;  ///< cos, sin(w j h/2), j = 0 .. 2 n_sub [X1]
