@@ -162,13 +162,15 @@ Simulator::EtdCoef Simulator::etd_coef(double L, double h) {
   auto phis = [](double z, double ez, double *p1, double *p2, double *p3) {
     if (std::fabs(z) < 1.0) {
       double t1 = 1.0, t2 = 0.5, t3 = 1.0 / 6.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;  // z^m/(m+k)!, m = 0
+      double r[22];  // z/(i + 2): the factors of the three series (each division once)
+      for (int i = 0; i < 22; ++i) r[i] = z / (i + 2);
       for (int m = 0; m < 20; ++m) {  // remainder < 1/21! relative
         s1 += t1;
         s2 += t2;
         s3 += t3;
-        t1 *= z / (m + 2);
-        t2 *= z / (m + 3);
-        t3 *= z / (m + 4);
+        t1 *= r[m];
+        t2 *= r[m + 1];
+        t3 *= r[m + 2];
       }
       *p1 = s1;
       *p2 = s2;
