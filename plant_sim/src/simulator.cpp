@@ -77,6 +77,7 @@ Simulator::Simulator(const Params &p, Seat seat)
 void Simulator::set_command(double c) {
   c_cmd_ = c;
   cache_in_.c_cmd_Nspm = c;  // the cached road/exciter inputs stay valid, only the command changes
+  start_in_.c_cmd_Nspm = c;
   k1_valid_ = false;
   if (model_.params().actuator.tau_s <= 0.0) x_[kCact] = c;
 }
@@ -116,8 +117,14 @@ void Simulator::inputs_at(double t, int j, Model::Inputs *in) const {
 void Simulator::inputs_cached(double t, int j, Model::Inputs *in) {
   if (t == cache_t_) {
     *in = cache_in_;
+  } else if (j < 0 && t == start_t_) {  // what inputs_at(t, -1) returned for this t (the partial steps' start)
+    *in = start_in_;
   } else {
     inputs_at(t, j, in);
+    if (j < 0) {
+      start_t_ = t;
+      start_in_ = *in;
+    }
   }
 }
 
@@ -155,13 +162,15 @@ Simulator::EtdCoef Simulator::etd_coef(double L, double h) {
   auto phis = [](double z, double ez, double *p1, double *p2, double *p3) {
     if (std::fabs(z) < 1.0) {
       double t1 = 1.0, t2 = 0.5, t3 = 1.0 / 6.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;  // z^m/(m+k)!, m = 0
+      double r[22];  // z/(i + 2): the factors of the three series (each division once)
+      for (int i = 0; i < 22; ++i) r[i] = z / (i + 2);
       for (int m = 0; m < 20; ++m) {  // remainder < 1/21! relative
         s1 += t1;
         s2 += t2;
         s3 += t3;
-        t1 *= z / (m + 2);
-        t2 *= z / (m + 3);
-        t3 *= z / (m + 4);
+        t1 *= r[m];
+        t2 *= r[m + 1];
+        t3 *= r[m + 2];
       }
       *p1 = s1;
       *p2 = s2;
@@ -269,7 +278,15 @@ void Simulator::etd4(const State &x0, const State &k1, double t0, double h, int 
   const double hh = 0.5 * h, h6 = h / 6.0;
   if (any_load) {
     inputs_cached(t0, jm >= 0 ? jm - 1 : -1, &in0);
-    drum_road_accel(t0, false, qdd0);
+    if (t0 == qdd_start_t_) {  // the event search's partial steps share their start
+      qdd0[0] = qdd_start_[0];
+      qdd0[1] = qdd_start_[1];
+    } else {
+      drum_road_accel(t0, false, qdd0);
+      qdd_start_t_ = t0;
+      qdd_start_[0] = qdd0[0];
+      qdd_start_[1] = qdd0[1];
+    }
     drum_road_accel(t0 + hh, true, qddm);
     drum_road_accel(t0 + h, true, qdd1);
   }
@@ -367,6 +384,8 @@ void Simulator::advance(int i) {
     ++stats_.steps;
     int hit = -1;
     double hit_theta = 2.0;
+    bool have_xe = false;  // xe is the partial step to hit_theta (evaluated by the search)
+    State xe, xbb;
     for (int j = 0; j < n_ev; ++j) {
       const double gb = gfun(x1, t + rem, j);
       if (!(gb > 0.0)) continue;
@@ -376,6 +395,7 @@ void Simulator::advance(int i) {
       double a = 0.0, fa = std::min(gfun(*xp, t, j), 0.0), bb = 1.0, fb = gb;
       if (fa == 0.0) fa = -1e-300;
       int side = 0;
+      bool have_xbb = false;  // xbb = step(x, t, bb*rem) for bb < 1
       for (int itn = 0; itn < 50 && (bb - a) * rem > tol; ++itn) {
         double c = (a * fb - bb * fa) / (fb - fa);
         if (!(c > a && c < bb)) c = 0.5 * (a + bb);
@@ -386,6 +406,8 @@ void Simulator::advance(int i) {
         if (fc > 0.0) {
           bb = c;
           fb = fc;
+          xbb = xc;
+          have_xbb = true;
           if (side == 1) fa *= 0.5;
           side = 1;
         } else {
@@ -398,6 +420,8 @@ void Simulator::advance(int i) {
       if (bb < hit_theta) {
         hit_theta = bb;
         hit = j;
+        have_xe = have_xbb;
+        if (have_xbb) xe = xbb;
       }
     }
     if (hit < 0) {
@@ -406,8 +430,7 @@ void Simulator::advance(int i) {
     }
     // advance to the event (just past the crossing) and switch that half's phase [D5] or branch [N5]
     const double hs = hit_theta * rem;
-    State xe;
-    step(*xp, k1, t, hs, -1, -1, &xe);
+    if (!have_xe) step(*xp, k1, t, hs, -1, -1, &xe);  // else: the same step, already taken by the search
     t += hs;
     rem -= hs;
     regular = false;
@@ -441,6 +464,7 @@ void Simulator::advance(int i) {
 bool Simulator::step_1ms(std::string *why) {
   const double t0 = static_cast<double>(k_) * 1e-3;
   road_.advance_to(t0 + 1e-3);
+  start_t_ = qdd_start_t_ = -1e300;  // look-ups of the last millisecond (the road buffer moved on)
   const double t1 = static_cast<double>(k_ + 1) * 1e-3;  // = time() after this step
   exc_sin_next_ = std::sin(model_.exciter_omega() * t1);
   const double exc_cos_next = std::cos(model_.exciter_omega() * t1);
