@@ -70,7 +70,7 @@ FZ_INLINE fz_t fuzzify(int32_t x, const fuzzy_input_table_t *t) {
     i = xc > t->centre[1] ? 1u : 0u;
   }
   const uint32_t d = (uint32_t)(xc - t->centre[i]);          // 0 .. W_i
-  uint32_t mu = (d * t->recip_q31[i] + (1u << 15)) >> 16;    // UQ1.15
+  uint32_t mu = (d * t->recip_uq1_31[i] + (1u << 15)) >> 16;    // UQ1.15
   if (mu > UQ1_15_ONE) {
     mu = UQ1_15_ONE;
   }

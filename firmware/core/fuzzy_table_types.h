@@ -11,7 +11,7 @@
 /// reciprocal round(2^31 / (c_(i+1) - c_i)) so that mu_uq1_15 = ((x - c_i) * recip + 2^15) >> 16.
 typedef struct {
   int16_t centre[5];       ///< term centres NB..PB, sensor LSB
-  uint32_t recip_q31[4];   ///< 2^31 / segment width, rounded
+  uint32_t recip_uq1_31[4];  ///< 1 / segment width in UQ1.31 (unsigned, 31 fractional bits): round(2^31 / width), width >= 1 LSB
 } fuzzy_input_table_t;
 
 /// The output partition: coefficients of the closed-form centroid (fuzzy.c), in Q12.4 (q4) or q4 * q4
