@@ -379,6 +379,7 @@ void Simulator::advance(int i) {
     const double g = m.load_margin(xs, i2, j);
     return load_[j] ? -g : g;
   };
+  const bool dense = n_ev == 4;  // ETDRK4 with the massless drum soil: dense-output event location
   for (int guard = 0; guard < 16 && rem > 1e-9; ++guard) {
     step(*xp, k1, t, rem, regular ? 2 * i + 1 : -1, regular ? 2 * i + 2 : -1, &x1);
     ++stats_.steps;
@@ -386,11 +387,39 @@ void Simulator::advance(int i) {
     double hit_theta = 2.0;
     bool have_xe = false;  // xe is the partial step to hit_theta (evaluated by the search)
     State xe, xbb;
+    bool have_f1 = false;  // f1 = f(x1), the end slope of the step's dense output
+    State f1;
     for (int j = 0; j < n_ev; ++j) {
       const double gb = gfun(x1, t + rem, j);
       if (!(gb > 0.0)) continue;
-      // Illinois regula falsi on theta in [0, 1]: g(theta) = g(step(x, t, theta*rem)); g(0) <= 0 by the
-      // phase invariant (clipped against round-off). The branch switch is continuous: 1e-6 s suffices (N5).
+      const int half = j < 2 ? j : j - 2;
+      // ETDRK4 locates the switches of a half that is not on its (stiff) loading branch on the step's
+      // dense output [N5]: cubic Hermite of (x0, k1, x1, f(x1)) for the drum and the soil set p, and in a
+      // hop the exact recovery u = u0 exp(-kappa t) of the surface; only the drum road is evaluated.
+      const bool on_dense = dense && !(ph_[half] == SoilPhase::Contact && load_[half]);
+      if (on_dense && !have_f1) {
+        Model::Inputs i1;
+        inputs_cached(t + rem, -1, &i1);
+        m.deriv(x1, i1, ph_, &f1, nullptr, load_);
+        have_f1 = true;
+      }
+      auto g_dense = [&](double th) {
+        const double t2 = th * th, t3 = t2 * th;
+        const double h00 = 2.0 * t3 - 3.0 * t2 + 1.0, h10 = (t3 - 2.0 * t2 + th) * rem, h01 = 3.0 * t2 - 2.0 * t3,
+                     h11 = (t3 - t2) * rem;
+        State xi;
+        for (const int c : {int{kZd}, int{kThD}, kVel + kZd, kVel + kThD, kSoilU + half, kSoilP + half})
+          xi[c] = h00 * (*xp)[c] + h10 * k1[c] + h01 * x1[c] + h11 * f1[c];
+        if (ph_[half] == SoilPhase::Hop) xi[kSoilU + half] = (*xp)[kSoilU + half] * std::exp(-soil_kappa_ * th * rem);
+        Model::Inputs id;
+        road_.enveloped2(t + th * rem, drum_window_s_, inv_drum_window_, id.q_drum_m, id.qd_drum_mps);
+        if (j < 2) return m.contact_event(xi, id, j, ph_[j]);
+        const double g = m.load_margin(xi, id, half);
+        return load_[half] ? -g : g;
+      };
+      // Illinois regula falsi on theta in [0, 1]: g(theta) = g(step(x, t, theta*rem)), or g of the dense
+      // output; g(0) <= 0 by the phase invariant (clipped against round-off). The branch switch is
+      // continuous: 1e-6 s suffices (N5).
       const double tol = j < 2 ? 1e-10 : 1e-6;
       double a = 0.0, fa = std::min(gfun(*xp, t, j), 0.0), bb = 1.0, fb = gb;
       if (fa == 0.0) fa = -1e-300;
@@ -400,14 +429,21 @@ void Simulator::advance(int i) {
         double c = (a * fb - bb * fa) / (fb - fa);
         if (!(c > a && c < bb)) c = 0.5 * (a + bb);
         State xc;
-        step(*xp, k1, t, c * rem, -1, -1, &xc);
-        ++stats_.event_evals;
-        const double fc = gfun(xc, t + c * rem, j);
+        double fc;
+        if (on_dense) {
+          fc = g_dense(c);
+        } else {
+          step(*xp, k1, t, c * rem, -1, -1, &xc);
+          ++stats_.event_evals;
+          fc = gfun(xc, t + c * rem, j);
+        }
         if (fc > 0.0) {
           bb = c;
           fb = fc;
-          xbb = xc;
-          have_xbb = true;
+          if (!on_dense) {
+            xbb = xc;
+            have_xbb = true;
+          }
           if (side == 1) fa *= 0.5;
           side = 1;
         } else {

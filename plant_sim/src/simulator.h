@@ -16,7 +16,8 @@ namespace plant {
 /// integrators (sim.integrator, MODEL.md N1/N5): the reference classic RK4 at sim.step_s, and ETDRK4
 /// (Cox-Matthews exponential RK4) at the 1 ms control period, which advances the stiff linear part of the
 /// massless drum-soil elements exactly and is classic RK4 in every other state. Contact events are located
-/// by Illinois regula falsi on partial steps of the chosen integrator.
+/// by Illinois regula falsi on partial steps of the chosen integrator (ETDRK4: on the step's dense output
+/// for a drum half that is not on its stiff loading branch, MODEL.md N5).
 class Simulator {
  public:
   Simulator(const Params &p, Seat seat);
