@@ -342,6 +342,26 @@ void Simulator::etd4(const State &x0, const State &k1, double t0, double h, int 
   }
 }
 
+// Event function e of the drum half at theta in [0, 1] of the step (x0, k0 = f(x0)) -> (x1, k1 = f(x1)) of
+// width h from t0, on its dense output [N5]: cubic Hermite for the drum's heave, roll, their rates and the
+// soil set p; in a hop the surface's exact recovery u0 exp(-kappa t); the drum road at that time.
+double Simulator::dense_event(const State &x0, const State &k0, const State &x1, const State &k1, double t0,
+                              double h, double th, int e) const {
+  const int half = e < 2 ? e : e - 2;
+  const double t2 = th * th, t3 = t2 * th;
+  const double h00 = 2.0 * t3 - 3.0 * t2 + 1.0, h10 = (t3 - 2.0 * t2 + th) * h, h01 = 3.0 * t2 - 2.0 * t3,
+               h11 = (t3 - t2) * h;
+  State xi;
+  for (const int c : {int{kZd}, int{kThD}, kVel + kZd, kVel + kThD, kSoilU + half, kSoilP + half})
+    xi[c] = h00 * x0[c] + h10 * k0[c] + h01 * x1[c] + h11 * k1[c];
+  if (ph_[half] == SoilPhase::Hop) xi[kSoilU + half] = x0[kSoilU + half] * std::exp(-soil_kappa_ * th * h);
+  Model::Inputs in;
+  road_.enveloped2(t0 + th * h, drum_window_s_, inv_drum_window_, in.q_drum_m, in.qd_drum_mps);
+  if (e < 2) return model_.contact_event(xi, in, e, ph_[e]);
+  const double g = model_.load_margin(xi, in, half);
+  return load_[half] ? -g : g;
+}
+
 // Regular sub-step i (0 .. n_sub - 1) of the current millisecond, with the drum-soil contact events
 // (lift-off, touchdown) located inside it [N2]; with ETDRK4 also the loading <-> unloading switches of a
 // half in contact [N5] (continuous, but they change the stiff linear part).
@@ -403,20 +423,7 @@ void Simulator::advance(int i) {
         m.deriv(x1, i1, ph_, &f1, nullptr, load_);
         have_f1 = true;
       }
-      auto g_dense = [&](double th) {
-        const double t2 = th * th, t3 = t2 * th;
-        const double h00 = 2.0 * t3 - 3.0 * t2 + 1.0, h10 = (t3 - 2.0 * t2 + th) * rem, h01 = 3.0 * t2 - 2.0 * t3,
-                     h11 = (t3 - t2) * rem;
-        State xi;
-        for (const int c : {int{kZd}, int{kThD}, kVel + kZd, kVel + kThD, kSoilU + half, kSoilP + half})
-          xi[c] = h00 * (*xp)[c] + h10 * k1[c] + h01 * x1[c] + h11 * f1[c];
-        if (ph_[half] == SoilPhase::Hop) xi[kSoilU + half] = (*xp)[kSoilU + half] * std::exp(-soil_kappa_ * th * rem);
-        Model::Inputs id;
-        road_.enveloped2(t + th * rem, drum_window_s_, inv_drum_window_, id.q_drum_m, id.qd_drum_mps);
-        if (j < 2) return m.contact_event(xi, id, j, ph_[j]);
-        const double g = m.load_margin(xi, id, half);
-        return load_[half] ? -g : g;
-      };
+      auto g_dense = [&](double th) { return dense_event(*xp, k1, x1, f1, t, rem, th, j); };
       // Illinois regula falsi on theta in [0, 1]: g(theta) = g(step(x, t, theta*rem)), or g of the dense
       // output; g(0) <= 0 by the phase invariant (clipped against round-off). The branch switch is
       // continuous: 1e-6 s suffices (N5).

@@ -117,6 +117,8 @@ class Simulator {
     else etd4(x0, k1, t0, h, jm, je, x1);
   }
   void advance(int i);
+  double dense_event(const State &x0, const State &k0, const State &x1, const State &k1, double t0, double h,
+                     double th, int e) const;
   bool check_bounds(std::string *why) const;
 };
 
