@@ -23,6 +23,7 @@ import os
 import shutil
 import sys
 import tempfile
+import threading
 from pathlib import Path
 
 from roller_seat_analysis.experiment import paths, runner
@@ -60,7 +61,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None):
     try:
         # no statistical profiler in the workers: it samples every thread 100 times a second, for nobody
         with dask.config.set({"temporary-directory": scratch, "distributed.worker.profile.enabled": False}):
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=False, dashboard_address=None,
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=False, dashboard_address=":0",
                                    silence_logs=40, local_directory=scratch)
             client = Client(cluster)
             try:
@@ -135,6 +136,26 @@ def write_table(rows: list, out_dir: Path) -> tuple:
     return csv_path, pq_path
 
 
+def prefetch_imports() -> threading.Thread:
+    """Import, in a background thread, what the first finished run and the results table need (SciPy's
+    signal package for the metrics, pyarrow, and pandas, which pyarrow loads on its first conversion):
+    about a CPU second that then overlaps the first simulations instead of stalling a worker thread after
+    them. Start it after the cluster is up (no other thread is importing then)."""
+    def work():
+        try:
+            import pyarrow as pa
+
+            from roller_seat_analysis import summary  # noqa: F401  (scipy.signal)
+
+            pa.array([0.0])
+        except Exception:  # noqa: BLE001 - only a head start; the real imports report any error
+            pass
+
+    t = threading.Thread(target=work, name="seat-sweep-prefetch", daemon=True)
+    t.start()
+    return t
+
+
 def run_batch(client, items, journal: Path, plant: str, sil: str, keep_dir: str | None = None,
               skip_s: float = 0.0, bar=None, desc: str = "sweep") -> dict:
     """Run ``items`` (a list of ``(Run, id)``) on ``client``; runs with an ``ok`` row in ``journal`` are skipped.
@@ -161,6 +182,7 @@ def run_batch(client, items, journal: Path, plant: str, sil: str, keep_dir: str 
     for r, i in todo:
         f = client.submit(runner.execute, r, i, plant, sil, keep_dir, skip_s, key=f"run-{i}", pure=False)
         futs[f] = (r, i)
+    prefetch_imports()
     with open(journal, "a") as jf:
         for f in as_completed(list(futs)):
             r, i = futs[f]
