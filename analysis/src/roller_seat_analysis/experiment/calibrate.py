@@ -41,10 +41,9 @@ from pathlib import Path
 import numpy as np
 
 from roller_seat_analysis.constants import PAPER_PSD_PEAK_HZ, PASSIVE
-from roller_seat_analysis.experiment import paths
+from roller_seat_analysis.experiment import cli_options
 from roller_seat_analysis.experiment.spec import PROFILES, Spec, SpecError, _line_of, expand_range, format_value, make_run
 
-SEATS = PASSIVE  # the calibration targets are the passive seats
 TARGET_KEYS = {"psd_peak_m2ps3": (1e-6, 100.0), "psd_tolerance": (0.01, 1.0), "e_p95_max_m": (1e-4, 0.2),
                "ec_p95_max_mps": (1e-3, 5.0), "floor_a_w_max_mps2": (0.01, 50.0)}
 OBJ_KEYS = {"prior_weight": (0.0, 10.0), "hinge_scale": (1e-3, 10.0)}
@@ -213,7 +212,7 @@ def sweep_spec(cal: dict, points: list | None = None) -> Spec:
     """The sweep of the calibration: every grid point x seat (ps, ps_qzss) x seed."""
     runs = []
     for pt in (grid_points(cal) if points is None else points):
-        for seat in SEATS:
+        for seat in PASSIVE:  # the calibration runs the passive seats
             for seed in cal["seeds"]:
                 runs.append(make_run({"seat": seat, "profile": cal["profile"], "duration": float(cal["duration_s"]),
                                       "seed": seed}, dict(pt)))
@@ -458,32 +457,24 @@ def chosen_toml(cal: dict, ev: dict) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="plant_sim/calibrate", description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    ap = cli_options.Parser(prog="plant_sim/calibrate", description=__doc__.split("\n\n")[0],
+                            formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("spec", help="calibration spec (TOML), e.g. plant_sim/calibration/calibrate.toml")
-    ap.add_argument("-o", "--out", required=True, help="output folder (calibration.{json,md,png}, chosen.toml, sweep/)")
-    ap.add_argument("--scheduler", help="address of an existing Dask scheduler")
-    ap.add_argument("--workers", type=int, help="LocalCluster worker processes (default: CPU count)")
-    ap.add_argument("--plant", help="roller_plant binary (default: build/release/bin/roller_plant or $SEAT_PLANT)")
-    ap.add_argument("--no-progress", action="store_true")
+    cli_options.add_shared(ap, out_help="output folder (calibration.{json,md,png}, chosen.toml, sweep/)")
     a = ap.parse_args(argv)
     if a.workers is not None and a.workers < 1:
-        print("plant_sim/calibrate: --workers must be >= 1", file=sys.stderr)
-        return 2
+        return ap.fail(cli_options.shared_problem(a, need_plant=False))
     try:
         cal = load_calibration_spec(a.spec)
     except SpecError as e:
-        print(f"plant_sim/calibrate: {e}", file=sys.stderr)
-        return 2
-    plant = a.plant or str(paths.plant_path())
-    if not a.scheduler and not os.access(plant, os.X_OK):
-        print(f"plant_sim/calibrate: plant binary {plant} not found (cmake --preset release && cmake --build "
-              f"--preset release --target roller_plant, or pass --plant)", file=sys.stderr)
-        return 2
+        return ap.fail(e)
+    problem = cli_options.shared_problem(a)
+    if problem:
+        return ap.fail(problem)
+    plant = cli_options.plant_of(a)
     out = Path(a.out)
     if out.exists() and not out.is_dir():
-        print(f"plant_sim/calibrate: -o {out}: exists and is not a folder", file=sys.stderr)
-        return 2
+        return ap.fail(f"-o {out}: exists and is not a folder")
     from roller_seat_analysis.experiment.sweep import dask_client, run_sweep
     points, rows = grid_points(cal), []
     spacing = initial_spacing(cal)
