@@ -5,9 +5,9 @@ the OS, found through the scheduler file; each with its own scratch and TMPDIR u
 every process is killed and every file removed at the end, also on failure). Checked:
 
 * a small sweep and a two-generation optimisation through ``--scheduler tcp://127.0.0.1:PORT`` give exactly
-  the tables of the same commands on a LocalCluster (every column but the run's wall time);
+  the tables of the same commands run locally (``--workers 2``; every column but the run's wall time);
 * killing one worker while it runs a sweep task loses no run: the scheduler runs it again, the table is
-  again exactly the LocalCluster one, the journal has every run once, and the sweep names the retried runs.
+  again exactly the local one, the journal has every run once, and the sweep names the retried runs.
 
 The kill is deterministic, not timed: the sweep runs the plant through a gate (a wrapper script made here)
 that lets ``K`` runs through and parks every later one until the test opens it. The test waits until the
@@ -193,7 +193,7 @@ def journal(path: Path) -> dict:
     return rows
 
 
-def test_sweep_on_scheduler_equals_local_cluster(cluster, tmp_path):
+def test_sweep_on_scheduler_equals_local_run(cluster, tmp_path):
     (tmp_path / "spec.toml").write_text(SWEEP_SPEC)
     remote = tool("sweep", tmp_path / "spec.toml", "--scheduler", cluster.address, "-o", tmp_path / "remote",
                   "--no-progress")
@@ -207,7 +207,7 @@ def test_sweep_on_scheduler_equals_local_cluster(cluster, tmp_path):
     assert "retried" not in remote.stderr
 
 
-def test_optimize_on_scheduler_equals_local_cluster(cluster, tmp_path):
+def test_optimize_on_scheduler_equals_local_run(cluster, tmp_path):
     (tmp_path / "spec.toml").write_text(OPT_SPEC)
     remote = tool("optimize", tmp_path / "spec.toml", "--scheduler", cluster.address, "-o", tmp_path / "remote",
                   "--no-progress")
@@ -233,7 +233,7 @@ def test_killed_worker_loses_no_run_and_is_named(cluster, tmp_path):
     (tmp_path / "spec.toml").write_text(KILL_SPEC)
     n_runs = 10
 
-    # reference: the same runs through the same (open) gate on a LocalCluster
+    # reference: the same runs through the same (open) gate, run locally
     (gate / "open").touch()
     local = tool("sweep", tmp_path / "spec.toml", "--workers", 2, "--plant", plant, "-o", tmp_path / "local",
                  "--no-progress")

@@ -1,4 +1,4 @@
-"""tools/sweep on a LocalCluster with 2 workers: table equals single runs; resume; failed runs recorded."""
+"""tools/sweep on this machine with 2 workers: table equals single runs; resume; failed runs recorded."""
 import sys
 from pathlib import Path
 

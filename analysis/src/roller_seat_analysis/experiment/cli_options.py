@@ -49,10 +49,10 @@ def add_shared(ap: argparse.ArgumentParser, *, out_help: str = "output folder", 
                     help=out_help + ("" if out_default is None else f" (default {out_default})"))
     if scheduler:
         ap.add_argument("--scheduler", metavar="tcp://HOST:PORT",
-                        help="address of an existing Dask scheduler (default: a LocalCluster on this machine)")
+                        help="address of an existing Dask scheduler (default: the runs on this machine, --workers threads)")
     if workers:
         ap.add_argument("--workers", *workers_aliases, dest="workers", type=int, default=workers_default,
-                        metavar="N", help="parallel runs: LocalCluster worker processes (default: "
+                        metavar="N", help="parallel runs on this machine: threads, each running one plant (default: "
                                           + ("the CPU count" if workers_default is None else str(workers_default))
                                           + ")")
     if plant:

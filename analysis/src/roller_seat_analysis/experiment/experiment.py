@@ -134,7 +134,7 @@ def main(argv=None) -> int:
     by_config = dict(zip(pp_configs, pp_rows))
     meta = {"quick": a.quick, "mode": mode, "duration_s": duration, "seed": a.seed, "plant": plant,
             "plant_sha256": paths.file_sha256(plant), "git": git_describe(), "sil_note": sil_note,
-            "workers": a.workers or os.cpu_count(), "scheduler": a.scheduler or "LocalCluster"}
+            "workers": a.workers or os.cpu_count(), "scheduler": a.scheduler or "local"}
     tmp = out.with_name(out.name + ".tmp")
     if tmp.exists():
         shutil.rmtree(tmp)

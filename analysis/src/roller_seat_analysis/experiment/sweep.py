@@ -1,7 +1,8 @@
-"""``tools/sweep SPEC.toml [--scheduler tcp://HOST:PORT] [--workers N] -o DIR``: sweeps on dask.distributed.
+"""``tools/sweep SPEC.toml [--scheduler tcp://HOST:PORT] [--workers N] -o DIR``: sweeps on this machine or on dask.distributed.
 
-Each run of the spec (:mod:`roller_seat_analysis.experiment.spec`) is one Dask task (:func:`roller_seat_analysis.experiment.runner.execute`)
-on a ``LocalCluster`` (default, N worker processes, one thread each) or on an existing scheduler.
+Each run of the spec (:mod:`roller_seat_analysis.experiment.spec`) is one task
+(:func:`roller_seat_analysis.experiment.runner.execute`): on a :class:`LocalPool` of N threads on this machine
+(default), or on the workers of an existing Dask scheduler (``--scheduler``).
 Outputs in DIR:
 
 ``runs.jsonl``
@@ -20,9 +21,7 @@ import argparse
 import contextlib
 import json
 import os
-import shutil
 import sys
-import tempfile
 import threading
 from pathlib import Path
 
@@ -35,42 +34,45 @@ FIRST_COLS = ["id", "label", "status", "seat", "controller", "transport", "durat
 LAST_COLS = ["wall_s", "exit_code", "plant_version", "error", "csv"]
 
 
+class LocalPool:
+    """The runs of a sweep on this machine: ``workers`` threads of this process, each running one task at a
+    time (a task spends its time waiting for its plant process; reading the record and the metrics are
+    NumPy). No scheduler: Dask's bookkeeping costs about 3 ms of CPU per task, 5-8 % of a 60 s plant run,
+    plus its import and cluster start (``tools/bench sweep``). Same tasks and rows as on a Dask cluster."""
+
+    def __init__(self, workers: int):
+        from concurrent.futures import ThreadPoolExecutor
+
+        self.workers = workers
+        self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="seat-run")
+
+    def submit(self, fn, *args, key=None, pure=None):  # noqa: ARG002 - the Dask Client's signature
+        """Run ``fn(*args)`` on a free thread; a :class:`concurrent.futures.Future`."""
+        return self._pool.submit(fn, *args)
+
+    def close(self):
+        """Wait for the running tasks; drop the queued ones."""
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
 @contextlib.contextmanager
 def dask_client(scheduler: str | None = None, workers: int | None = None):
-    """A ``distributed.Client``: connected to ``scheduler`` if given, else on a fresh ``LocalCluster``.
-
-    The local cluster has ``workers`` workers (default: CPU count) with one thread each (every task runs
-    one single-threaded simulation), no dashboard, and is closed on exit. They are threads of this process,
-    not processes: a task spends its time waiting for the plant's own process, and the rest (reading the
-    record, the metrics) is NumPy; processes would cost their start, the toolkit's import in each, and
-    pickling every row back (``tools/bench sweep``).
-    """
-    import dask
-    from dask.distributed import Client, LocalCluster
-
+    """Where the runs go: a ``distributed.Client`` connected to ``scheduler`` if given, else a
+    :class:`LocalPool` of ``workers`` threads (default: CPU count) on this machine; closed on exit."""
     if scheduler:
+        from dask.distributed import Client
+
         client = Client(scheduler, timeout="30s")
         try:
             yield client
         finally:
             client.close()
         return
-    n = workers or os.cpu_count() or 2
-    # Scheduler and workers keep their scratch space (locks, spill) in one folder, removed with the cluster.
-    scratch = tempfile.mkdtemp(prefix="seat-dask-")
+    pool = LocalPool(workers or os.cpu_count() or 2)
     try:
-        # no statistical profiler in the workers: it samples every thread 100 times a second, for nobody
-        with dask.config.set({"temporary-directory": scratch, "distributed.worker.profile.enabled": False}):
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=False, dashboard_address=":0",
-                                   silence_logs=40, local_directory=scratch)
-            client = Client(cluster)
-            try:
-                yield client
-            finally:
-                client.close()
-                cluster.close()
+        yield pool
     finally:
-        shutil.rmtree(scratch, ignore_errors=True)
+        pool.close()
 
 
 def read_journal(path: Path) -> dict:
@@ -140,7 +142,7 @@ def prefetch_imports() -> threading.Thread:
     """Import, in a background thread, what the first finished run and the results table need (SciPy's
     signal package for the metrics, pyarrow, and pandas, which pyarrow loads on its first conversion):
     about a CPU second that then overlaps the first simulations instead of stalling a worker thread after
-    them. Start it after the cluster is up (no other thread is importing then)."""
+    them. Start it once the runs are submitted (no other thread of this process is importing then)."""
     def work():
         try:
             import pyarrow as pa
@@ -176,7 +178,10 @@ def run_batch(client, items, journal: Path, plant: str, sil: str, keep_dir: str 
         bar.update(len({i for _, i in items if i in results}))
     if not todo:
         return results
-    from dask.distributed import as_completed
+    if isinstance(client, LocalPool):
+        from concurrent.futures import as_completed
+    else:
+        from dask.distributed import as_completed
 
     futs = {}
     for r, i in todo:
@@ -198,7 +203,7 @@ def run_batch(client, items, journal: Path, plant: str, sil: str, keep_dir: str 
                 if row.get("status") != "ok":
                     bar.write(f"{desc}: run {r.label()} failed: {str(row.get('error', ''))[:300]}")
         os.fsync(jf.fileno())
-    retried = retried_runs(client, {f.key: r for f, (r, _) in futs.items()})
+    retried = [] if isinstance(client, LocalPool) else retried_runs(client, {f.key: r for f, (r, _) in futs.items()})
     if retried:
         print(f"{desc}: retried after a lost worker: " + "; ".join(r.label() for r in retried), file=sys.stderr)
     return results
@@ -221,7 +226,7 @@ def retried_runs(client, runs_by_key: dict) -> list:
 def run_sweep(spec: Spec, out_dir, client=None, scheduler: str | None = None, workers: int | None = None,
               plant: str | None = None, sil: str | None = None, progress: bool = True,
               desc: str = "sweep") -> list:
-    """Run every run of ``spec`` on Dask (skipping journalled ``ok`` runs); return rows in spec order.
+    """Run every run of ``spec`` (skipping journalled ``ok`` runs); return rows in spec order.
 
     Parameters
     ----------
@@ -229,7 +234,7 @@ def run_sweep(spec: Spec, out_dir, client=None, scheduler: str | None = None, wo
         Parsed sweep spec.
     out_dir : path
         Output folder (created); see the module docstring for its contents.
-    client : distributed.Client, optional
+    client : distributed.Client or LocalPool, optional
         Use this client; otherwise one is made by :func:`dask_client` (``scheduler``/``workers``).
     plant, sil : str, optional
         ``roller_plant`` and ``tools/sil`` paths, which must exist on every worker.
