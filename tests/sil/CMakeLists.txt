@@ -36,7 +36,7 @@ endfunction()
 sil_test(SIL.Cli COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.py ${_b} --out ${_out}/cli TIMEOUT 300)
 
 # Transport + host port against an in-process ECU, command by command (independent of the plant).
-sil_test(SIL.LcmProbeLockstep COMMAND ${_py} ${_sil} --bus lcm --seat sas --plant probe --duration 10 ${_b}
+sil_test(SIL.LcmProbeLockstep COMMAND ${_sil} --bus lcm --seat sas --plant probe --duration 10 ${_b}
          --out ${_out}/lcm_probe)
 
 # Clean shutdown on SIGTERM/SIGINT, plant-gone timeout without busy wait, no orphans after Ctrl-C.
@@ -46,11 +46,11 @@ sil_test(SIL.Lifecycle COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/check_lifecycl
 sil_test(SIL.EcuStatsJson COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/check_ecu_stats.py ${_b} --out ${_out}/ecu_stats)
 
 # Realtime smoke, the one live realtime run: 2 s, clean exit, the ECU's wake-up log judged against the
-# machine's own timer baseline measured in the same run (tools/sil_timer.py): no burst, no busy-wait, no
+# machine's own timer baseline measured in the same run (roller_seat_analysis.sil.timer): no burst, no busy-wait, no
 # uncounted periods, skipped periods <= 2 x baseline + 2 %, no drift beyond the baseline. Exit 77 (ctest: skipped,
 # listed by name in the tools/test summary) where the bare loop itself cannot hold a 1 ms period. The checks'
 # power to fail on broken timers is shown on synthetic traces, machine-independently: tests/sil/test_sil_timer.py.
-sil_test(SIL.LcmRealtimeSmoke COMMAND ${_py} ${_sil} --bus lcm --seat sas_qzss --plant ${_plant} --realtime
+sil_test(SIL.LcmRealtimeSmoke COMMAND ${_sil} --bus lcm --seat sas_qzss --plant ${_plant} --realtime
          --duration 2 --max-overrun-frac 0.02 ${_b} --out ${_out}/lcm_realtime)
 set_tests_properties(SIL.LcmRealtimeSmoke PROPERTIES SKIP_RETURN_CODE 77)
 # The baseline loop itself: its wake-up log parses and obeys the invariants that hold on any machine.
@@ -66,7 +66,7 @@ foreach(fault drop corrupt dup reorder silence delay)
 endforeach()
 
 # Determinism: 10 s of sas_qzss in lockstep over LCM is bit-identical to --controller firmware.
-sil_test(SIL.LcmLockstepBitIdentical COMMAND ${_py} ${_sil} --bus lcm --seat sas_qzss --duration 10 --seed 3
+sil_test(SIL.LcmLockstepBitIdentical COMMAND ${_sil} --bus lcm --seat sas_qzss --duration 10 --seed 3
          --reference --require-identical ${_b} --out ${_out}/lcm_lockstep SETUP sil_lcm_run)
 # Lockstep integrity: a stale/different ECU firmware is named, a lost CMD is retransmitted, a late frame
 # waited for (both still bit-identical), a lost frame fails loudly (tests/sil/check_lockstep_integrity.py).
@@ -76,14 +76,14 @@ sil_test(SIL.LockstepIntegrity COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/check_
 # ASan/UBSan builds: the instrumented plant under QEMU TCG would take minutes, so the asan preset runs
 # the transport probe over vcan0 instead (the ASan'd seat_ecu_sil and sil_link still run in the guest).
 if(NOT SEAT_SANITIZE)
-  sil_test(SIL.VcanLockstepBitIdentical COMMAND ${_py} ${_sil} --bus vcan --seat sas_qzss --duration 10 --seed 3
+  sil_test(SIL.VcanLockstepBitIdentical COMMAND ${_sil} --bus vcan --seat sas_qzss --duration 10 --seed 3
            --reference --require-identical ${_b} --out ${_out}/vcan_lockstep TIMEOUT 300 LABELS vm
            SETUP sil_vcan_run)
   # cantools decodes 100 % of that run's candump log (contract + harness frames, generated/seat_ecu_sil.dbc).
   sil_test(SIL.BusLogDecodes.vcan COMMAND ${_py} ${CMAKE_SOURCE_DIR}/tests/protocol/sil_log_check.py
            ${_out}/vcan_lockstep/bus.candump.log REQUIRES sil_vcan_run LABELS vm)
 else()
-  sil_test(SIL.VcanProbeLockstep COMMAND ${_py} ${_sil} --bus vcan --seat sas --plant probe --duration 5 ${_b}
+  sil_test(SIL.VcanProbeLockstep COMMAND ${_sil} --bus vcan --seat sas --plant probe --duration 5 ${_b}
            --out ${_out}/vcan_probe TIMEOUT 300 LABELS vm)
 endif()
 # lcm.EventLog + the generated types (seat_lcm.*, sil_step_t) decode 100 % of the LCM run's bus log.

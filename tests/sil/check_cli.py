@@ -42,13 +42,12 @@ def main():
     b = os.path.abspath(a.build)
     bin_ = lambda n: os.path.join(b, "bin", n)  # noqa: E731
     tool = lambda n: os.path.join(TOP, "tools", n)  # noqa: E731
-    py = sys.executable
     os.makedirs(a.out, exist_ok=True)
 
     # 1. --help everywhere
     helps = [([bin_("seat_ecu_sil")], "usage: seat_ecu_sil"), ([bin_("seat_sil_probe")], "usage: seat_sil_probe"),
              ([bin_("seat_sil_lcm_rec")], "usage: seat_sil_lcm_rec"), ([bin_("roller_plant")], "roller_plant"),
-             ([bin_("seat_fuzzy_eval")], "usage: seat_fuzzy_eval"), ([py, tool("sil")], "usage: sil"),
+             ([bin_("seat_fuzzy_eval")], "usage: seat_fuzzy_eval"), ([tool("sil")], "usage: sil"),
              ([tool("bench")], "usage: tools/bench"), ([tool("fuzz")], "libFuzzer targets"),
              ([tool("flash")], "tools/flash: flash the seat-ECU image"),
              ([tool("vcan_vm")], "Run a command where a virtual CAN interface exists")]
@@ -78,7 +77,7 @@ def main():
     a_file = os.path.join(a.out, "a_file")
     with open(a_file, "w") as f:
         f.write("x\n")
-    sil = [py, tool("sil"), "--bus", "lcm", "--seat", "sas", "--duration", "2", "--build", b]
+    sil = [tool("sil"), "--bus", "lcm", "--seat", "sas", "--duration", "2", "--build", b]
     cases = []
     for spec, msg in [("drop=abc", "drop='abc' is not a probability in [0, 1]"),
                       ("drop=1.5", "drop='1.5' is not a probability"), ("drop=-0.1", "drop='-0.1' is not a prob"),
@@ -111,9 +110,9 @@ def main():
         (sil + ["--set", "seat.mass_kg=5"], "allowed [30, 200] kg"),
         (sil + ["--set", "seat.weight_adjust=1"], "must be true or false"),
         (sil + ["--duration", "1.0005"], "is not a multiple of the 1 ms output period"),
-        ([py, tool("sil"), "--bus", "can", "--seat", "sas", "--build", b], "--bus can: not one of lcm, vcan"),
-        ([py, tool("sil"), "--bus", "lcm", "--seat", "ps", "--build", b], "argument --seat: invalid choice: 'ps'"),
-        ([py, tool("sil"), "--bus", "lcm", "--seat", "sas"], "the following arguments are required: --out"),
+        ([tool("sil"), "--bus", "can", "--seat", "sas", "--build", b], "--bus can: not one of lcm, vcan"),
+        ([tool("sil"), "--bus", "lcm", "--seat", "ps", "--build", b], "argument --seat: invalid choice: 'ps'"),
+        ([tool("sil"), "--bus", "lcm", "--seat", "sas"], "the following arguments are required: --out"),
     ]
     n_sil = len(cases)
     for cmd, msg in cases:
@@ -122,7 +121,7 @@ def main():
             before = snapshot(out)
             p = subprocess.run(full, capture_output=True, text=True, timeout=120)
             lines = p.stderr.splitlines()
-            tag = f"tools/sil {' '.join(full[2:])[:120]}"
+            tag = f"tools/sil {' '.join(full[1:])[:120]}"
             check(p.returncode == 2, f"{tag}: exit {p.returncode}, expected 2 ({p.stderr[:200]!r})")
             check(len(lines) == 1, f"{tag}: {len(lines)} stderr lines, expected 1: {p.stderr[:300]!r}")
             check(msg in p.stderr, f"{tag}: stderr {p.stderr[:300]!r} lacks {msg!r}")

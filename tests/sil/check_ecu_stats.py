@@ -81,7 +81,7 @@ def main():
 
     # 2. against the probe
     run = os.path.join(a.out, "probe")
-    p = subprocess.run([sys.executable, os.path.join(TOP, "tools", "sil"), "--bus", "lcm", "--seat", "sas",
+    p = subprocess.run([os.path.join(TOP, "tools", "sil"), "--bus", "lcm", "--seat", "sas",
                         "--plant", "probe", "--duration", "1", "--build", a.build, "--out", run],
                        capture_output=True, text=True, timeout=300)
     with open(os.path.join(run, "ecu_stats.json")) as f:

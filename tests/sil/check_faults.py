@@ -50,7 +50,7 @@ def read_trace(path):
 
 
 def run_sil(a, spec, out):
-    cmd = [sys.executable, os.path.join(TOP, "tools", "sil"), "--bus", "lcm", "--seat", "sas_qzss",
+    cmd = [os.path.join(TOP, "tools", "sil"), "--bus", "lcm", "--seat", "sas_qzss",
            "--duration", str(T_END), "--seed", "7", "--build", a.build, "--plant", a.plant, "--out", out]
     if spec:
         cmd += ["--inject", spec]

@@ -106,7 +106,7 @@ def main():
 
     # 3. tools/sil interrupted: no orphans
     run = os.path.join(a.out, f"interrupted_{os.getpid()}")
-    p = subprocess.Popen([sys.executable, os.path.join(TOP, "tools", "sil"), "--bus", "lcm", "--seat", "sas",
+    p = subprocess.Popen([os.path.join(TOP, "tools", "sil"), "--bus", "lcm", "--seat", "sas",
                           "--plant", "probe", "--duration", "600", "--build", a.build, "--out", run],
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 20

@@ -29,7 +29,7 @@ CASES = {
 
 
 def run(build, out, ecu_args):
-    cmd = [sys.executable, os.path.join(TOP, "tools", "sil"), "--bus", "lcm", "--seat", "sas_qzss",
+    cmd = [os.path.join(TOP, "tools", "sil"), "--bus", "lcm", "--seat", "sas_qzss",
            "--duration", "2", "--seed", "3", "--reference", "--require-identical", "--build", build, "--out", out,
            "--ecu-bin=seat_ecu_sil_test"]
     for x in ecu_args:

@@ -12,9 +12,7 @@ import os
 import subprocess
 import sys
 
-TOP = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(TOP, "tools"))
-import sil_timer  # noqa: E402
+from roller_seat_analysis.sil import timer as sil_timer
 
 
 def main():

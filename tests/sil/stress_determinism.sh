@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # By hand (not a ctest): lockstep bit-identity under artificial load. Starts LOAD busy-loop processes
-# (default 4 on this 2-core machine, i.e. load ~4-6 on top of what runs), then RUNS lockstep runs of
+# (default 4), then RUNS lockstep runs of
 # DURATION s of sas_qzss per bus with --reference --require-identical, and prints each result line.
 #   tests/sil/stress_determinism.sh [--build DIR] [--bus lcm|vcan|both] [--runs N] [--duration S] [--load N]
 # Exit 1 if any run was not bit-identical. The busy loops are this script's children and are killed on exit.
@@ -25,7 +25,7 @@ fail=0
 buses=$([ "$bus" = both ] && echo "lcm vcan" || echo "$bus")
 for b in $buses; do
   for i in $(seq "$runs"); do
-    line=$("$top/.venv/bin/python" "$top/tools/sil" --bus "$b" --seat sas_qzss --duration "$dur" --seed "$i" \
+    line=$("$top/tools/sil" --bus "$b" --seat sas_qzss --duration "$dur" --seed "$i" \
            --reference --require-identical --build "$build" --out "$out/$b$i" | tail -n1) || fail=1
     echo "$(date -u +%T) load1=$(cut -d' ' -f1 /proc/loadavg) $line"
   done

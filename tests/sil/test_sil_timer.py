@@ -1,21 +1,18 @@
-"""The realtime checks of tools/sil (tools/sil_timer.py) on synthetic wake-up traces.
+"""The realtime checks of tools/sil (roller_seat_analysis.sil.timer) on synthetic wake-up traces.
 
 Each timer below is simulated tick by tick from a seeded latency model of a machine: a quiet one (wake-ups
-~50-100 us late) and a bad one like the shared 2-core Xeon on which the live checks used to fail (15 % of the
+~50-100 us late) and a bad one, a loaded shared 2-core machine (15 % of the
 wake-ups 1-3 ms late, the rest spread to 0.9 ms). The verdicts must not depend on which machine it is:
   * the correct timer (absolute deadlines, skip policy) with forced 5 ms stalls passes on the quiet machine and
     is never failed on the bad one (there the machine-relative checks are skipped, with the reason);
   * a relative-sleep timer, a busy-waiting one and a catch-up-burst one fail on both.
 The expected statistics of the small hand-made trace are worked out by hand in the test, not by the code.
 """
-import os
 import random
-import sys
 
 import pytest
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "tools"))
-import sil_timer  # noqa: E402
+from roller_seat_analysis.sil import timer as sil_timer
 
 P = 1_000_000  # ns
 N = 2000       # ticks: the live smoke's 2 s

@@ -22,6 +22,9 @@ experiment
     Sweeps on Dask, the rule optimiser, the calibration, the sensitivity study, the controller surface and
     the paper reproduction (behind ``tools/sweep``, ``tools/optimize``, ``plant_sim/calibrate``,
     ``plant_sim/run_sensitivity``, ``tools/controller_surface``, ``tools/experiment``).
+sil
+    The software-in-the-loop runner behind ``tools/sil`` (plant and ECU as two processes on LCM or vcan) and
+    its realtime timer verdict.
 report
     HTML report with embedded PNG plots.
 cli

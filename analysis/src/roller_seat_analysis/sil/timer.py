@@ -26,7 +26,7 @@ tests/sil/test_sil_timer.py):
 ``unjudged``: the verdict is ``skip`` with the machine's figures and the reason, never a silent pass (tools/sil
 exits 77, ctest reports the test as skipped, tools/test lists it by name).
 
-Standard library only: tools/sil runs under the system Python as well as the project's .venv.
+Standard library only (it depends on nothing else of the package).
 """
 import csv
 import math
