@@ -1,4 +1,4 @@
-# Fuzzy controller core (owner: FUZZY). Every checked-in spec firmware/config/<stem>.fcl has its GENERATED
+# Fuzzy controller core. Every checked-in spec firmware/config/<stem>.fcl has its GENERATED
 # tables in tables/<stem>/fuzzy_tables.{h,c} (tools/fuzzygen; the ctest fuzzygen_tables_fresh fails when any
 # is stale). The cache variable SEAT_FUZZY_SPEC picks the spec the firmware image (and every target that
 # links fuzzy_core / fuzzy_ref / seat_ecu_app) is built from:

@@ -112,7 +112,7 @@ def test_experiment_page_reads_like_a_report():
     assert page_problems(page, tuple(plots)) == []
     assert "<pre" not in page and "<table><thead>" in page.replace("\n", "") and "<strong>bold</strong>" in page
     assert "n/a (passive)" in page and "a_w (Wk) m/s²" in page and "paper operating point (all seats)" in page
-    # the checker itself fails on the defects the page used to have
+    # the checker itself fails on a page with these defects
     old = ('<figure><img src="data:image/png;base64,AA" alt="psd"><figcaption>psd</figcaption></figure>'
            '<table><tr><th>config</th><th>c_semi_mean_Nspm</th></tr><tr><td>ps</td><td>0.0000</td></tr></table>'
            '<pre># Ours\n| a | b |\n|---|---|</pre><p>Timings (s): {"report_s": 4.7}</p>')

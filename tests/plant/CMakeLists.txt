@@ -1,4 +1,4 @@
-# Plant verification suite (owner: PLANT). GoogleTest, compiled with -O2 (also in Debug/ASan) to stay fast.
+# Plant verification suite. GoogleTest, compiled with -O2 (also in Debug/ASan) to stay fast.
 add_executable(plant_tests
   wk.cpp test_wk.cpp test_static.cpp test_modes.cpp test_energy.cpp test_qzss.cpp test_road.cpp
   test_soil.cpp test_convergence.cpp test_cli.cpp test_csv_format.cpp test_end_stops.cpp test_integrator.cpp)
@@ -10,13 +10,12 @@ target_compile_definitions(plant_tests PRIVATE PLANT_SOURCE_DIR="${PROJECT_SOURC
 add_dependencies(plant_tests roller_plant)
 target_compile_definitions(plant_tests PRIVATE ROLLER_PLANT_BIN="$<TARGET_FILE:roller_plant>")
 # Suites named Long* are the long-record verifications (minutes of simulation): label `long`, run by tools/test
-# after everything else and alone (RUN_SERIAL), each within its budget (TIMEOUT; measured 122 s for the
-# paper-point convergence on a quiet fast machine, 325 s on a slow loaded one).
+# after everything else and alone (RUN_SERIAL), each within its budget (TIMEOUT).
 gtest_discover_tests(plant_tests TEST_PREFIX "Plant." TEST_FILTER "-Long*" DISCOVERY_TIMEOUT 60 PROPERTIES LABELS plant)
 gtest_discover_tests(plant_tests TEST_PREFIX "Plant." TEST_FILTER "Long*" DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS long TIMEOUT 900 RUN_SERIAL TRUE)  # one label: a list would be split here
 
-# The calibrated profile over the Fig. 10 envelope (216 runs of 60 s, ~1-2 min): its own executable so it
+# The calibrated profile over the Fig. 10 envelope (216 runs of 60 s): its own executable so it
 # carries the "long" label and a timeout of its own.
 add_executable(plant_envelope_tests test_calibrated_envelope.cpp)
 target_link_libraries(plant_envelope_tests PRIVATE plant_core GTest::gtest_main)
@@ -27,7 +26,7 @@ set_tests_properties(Plant.CalibratedEnvelope.NoFig10RunDiverges PROPERTIES LABE
 
 # ETDRK4 (the default) against the reference RK4 with the analysis package's metrics (MODEL.md N5):
 # the N3 cases (8 runs of 10 s) and, label long, the paper point over 10 seeds x 600 s per seat (96 runs,
-# two at a time; ~2 min CPU in the dev build; not registered under the sanitizers, ~1 h there).
+# two at a time; not registered under the sanitizers, whose instrumented plant is many times slower).
 if(TARGET roller_plant)
   add_test(NAME Plant.IntegratorN3Cases
            COMMAND ${SEAT_PYTHON} -m pytest -q -s -p no:cacheprovider

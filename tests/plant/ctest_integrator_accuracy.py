@@ -12,8 +12,7 @@ package's (ISO 2631-1 Wk a_w and VDV, Welch PSD peak in 0.5-4 Hz), computed from
   are compared through the paired difference and its standard error (sd of the per-seed differences /
   sqrt 10). The table and the count of comparisons with |diff| >= 2 se are printed; the test fails when a
   difference exceeds the Bonferroni bound of the 12 comparisons (``family_bound``: 3.8 se), which an
-  unbiased integrator passes with probability 95 %. ctest label ``long`` (96 runs of 600 s, two at a time:
-  1 min 50 s CPU in the dev build, so about 1 min wall on 2 idle CPUs; 6 min at load 12-15).
+  unbiased integrator passes with probability 95 %. ctest label ``long`` (96 runs of 600 s, two at a time).
 
 Named ``ctest_*`` so that the top-level pytest run does not collect them: ctest passes the plant of
 this build in SEAT_PLANT. ``python ctest_integrator_accuracy.py [--seeds N] [--record S]`` prints the

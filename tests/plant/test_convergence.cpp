@@ -81,8 +81,8 @@ std::vector<std::pair<std::string, std::string>> paper_point(Seat seat) {
 
 TEST(LongConvergence, PaperPointHalvingTheStepChangesAwLessThanHalfAPercent) {
 #if defined(__SANITIZE_ADDRESS__)
-  // ~15 min under ASan (the instrumented plant runs ~60x real time): the dev preset runs it (~65 s); the
-  // sanitizer build keeps the short-record bound below.
+  // Far too slow under ASan's instrumented plant: the dev preset runs it; the sanitizer build keeps the
+  // short-record bound below.
   GTEST_SKIP() << "48000 s of simulation: too slow under ASan (run in the dev preset)";
 #endif
   for (Seat seat : {Seat::PS, Seat::SAS_QZSS}) {
@@ -108,7 +108,7 @@ TEST(Convergence, PaperPointShortRecordsWithinTwoPercent) {
   }
 }
 
-// The numbers of MODEL.md N3 (not part of the suite: ~5 min; PLANT_SPREAD_RECORD_S=T sets another length,
+// The numbers of MODEL.md N3 (not part of the suite; PLANT_SPREAD_RECORD_S=T sets another length,
 // PLANT_SPREAD_SEAT=ps|sas_qzss one seat, PLANT_SPREAD_RUNS=N the number of perturbed runs):
 //   build/<preset>/bin/plant_tests --gtest_also_run_disabled_tests --gtest_filter='*PaperPointSpread*'
 TEST(LongConvergence, DISABLED_PaperPointSpread) {

@@ -42,7 +42,7 @@ def plant_path() -> Path:
 
 
 def sil_path() -> Path:
-    """``tools/sil`` (the SIL engineer's two-process runner)."""
+    """``tools/sil`` (the software-in-the-loop runner: plant and ECU as two processes on a bus)."""
     return Path(os.environ.get("SEAT_SIL", ROOT / "tools" / "sil"))
 
 
