@@ -97,6 +97,28 @@ def realtime_stats(out, ecu_stats):
     return rt
 
 
+def bus_log_facts(a, res, log_path):
+    """Add the bus log's counts to ``res``: ``bus_log_events``, ``bus_log_channels`` and ``bus_log_missing_*``
+    (frames each end counted as sent that the log lacks; the ends' counters are in ``res``)."""
+    from roller_seat_analysis import logs as analysis_logs  # numpy: not loaded for --help or bad arguments
+
+    per_channel = analysis_logs.bus_log_channel_counts(log_path) if log_path else {}
+    res["bus_log_events"] = sum(per_channel.values()) if log_path else None
+    if per_channel:
+        res["bus_log_channels"] = per_channel
+        # UDP multicast gives no delivery guarantee: on a loaded machine lcm-logger may miss a datagram
+        # (the ECU and plant count their own misses separately). Say so instead of hiding it.
+        if a.plant != "probe" and log_path.endswith(".lcmlog"):  # the plant state is published on LCM only
+            res["bus_log_missing_plant_state"] = int(round(a.duration * 1000)) + 1 - per_ch(res, "SEAT_PLANT_STATE")
+        # Every data frame either end put on the bus must be in the log (their own counters vs the log).
+        pb, eb = res.get("plant_bus"), res.get("ecu_stats")
+        if isinstance(pb, dict) and "data_tx" in pb:
+            res["bus_log_missing_sensor"] = pb["data_tx"] - per_ch(res, "SEAT_SENSOR")
+        if isinstance(eb, dict) and "tx_frames" in eb:
+            res["bus_log_missing_ecu"] = eb["tx_frames"] - sum(
+                per_ch(res, c) for c in ("SEAT_DAMPER_CMD", "SEAT_ECU_STATUS", "SEAT_ECU_COUNTERS"))
+
+
 def fw_match(pb):
     """True/False when both ends reported their firmware fingerprint (HELLO, sil_fw_id.h), else None."""
     e, p = pb.get("ecu_fw_id"), pb.get("plant_fw_id")

@@ -10,7 +10,7 @@ import time
 
 from roller_seat_analysis.experiment import paths
 from roller_seat_analysis.sil.procs import find_build, start, stop
-from roller_seat_analysis.sil.result import failsafe_of, fault_counts, per_ch, read_column, realtime_stats
+from roller_seat_analysis.sil.result import bus_log_facts, failsafe_of, fault_counts, read_column, realtime_stats
 
 
 def placement(a, bus_spec, build):
@@ -61,6 +61,26 @@ def placement(a, bus_spec, build):
         f"SCHED_FIFO {prio[4:]}" if rsched[:1] == ["chrt"] else "SCHED_OTHER nice -20" if rsched else "SCHED_OTHER")
     logs["cpu_pin"] = pin[-1] if pin else "none"
     return pin, nice, use_own, own_rec, logs
+
+
+def reference_run(a, out, plant_bin, plant_rc):
+    """The plant's in-process ``--controller firmware`` run with the run's arguments into DIR/reference.csv, and
+    its bit-for-bit comparison of seat_acc_mps2 with DIR/plant.csv: {"rc", "rows", "rows_ref", "identical",
+    "first_diff_row"} (the comparison only when both runs succeeded)."""
+    ref_cmd = [plant_bin, "--seat", a.seat, "--controller", "firmware", "--profile", a.profile,
+               "--duration", str(a.duration), "--seed", str(a.seed), "--out", os.path.join(out, "reference.csv")]
+    for kv in a.set or []:
+        ref_cmd += ["--set", kv]
+    rp = start(ref_cmd, stdout=subprocess.DEVNULL, stderr=open(os.path.join(out, "reference.log"), "w"))
+    ref_rc = rp.wait(timeout=a.timeout)
+    ref = {"rc": ref_rc}
+    if ref_rc == 0 and plant_rc == 0:
+        x = read_column(os.path.join(out, "plant.csv"), "seat_acc_mps2")
+        y = read_column(os.path.join(out, "reference.csv"), "seat_acc_mps2")
+        first = next((i for i, (u, v) in enumerate(zip(x, y)) if u != v), None)
+        ref.update(rows=len(x), rows_ref=len(y), identical=(len(x) == len(y) and first is None),
+                   first_diff_row=first)
+    return ref
 
 
 def run_inner(a, bus_spec, env_note):
@@ -172,21 +192,7 @@ def run_inner(a, bus_spec, env_note):
             shutil.move(log_path_tmp, log_path)
 
     # 3. the in-process reference in the same environment
-    ref = None
-    if a.reference and a.plant != "probe":
-        ref_cmd = [plant_bin, "--seat", a.seat, "--controller", "firmware", "--profile", a.profile,
-                   "--duration", str(a.duration), "--seed", str(a.seed), "--out", os.path.join(out, "reference.csv")]
-        for kv in a.set or []:
-            ref_cmd += ["--set", kv]
-        rp = start(ref_cmd, stdout=subprocess.DEVNULL, stderr=open(os.path.join(out, "reference.log"), "w"))
-        ref_rc = rp.wait(timeout=a.timeout)
-        ref = {"rc": ref_rc}
-        if ref_rc == 0 and plant_rc == 0:
-            x = read_column(os.path.join(out, "plant.csv"), "seat_acc_mps2")
-            y = read_column(os.path.join(out, "reference.csv"), "seat_acc_mps2")
-            first = next((i for i, (u, v) in enumerate(zip(x, y)) if u != v), None)
-            ref.update(rows=len(x), rows_ref=len(y), identical=(len(x) == len(y) and first is None),
-                       first_diff_row=first)
+    ref = reference_run(a, out, plant_bin, plant_rc) if a.reference and a.plant != "probe" else None
 
     errs = {}
     for who, rc_, log in (("ecu", ecu_rc, "ecu.log"), ("plant", plant_rc, "plant.log")):
@@ -221,23 +227,7 @@ def run_inner(a, bus_spec, env_note):
         res["reference"] = ref
     if a.realtime:
         res["realtime"] = realtime_stats(out, res.get("ecu_stats"))
-    from roller_seat_analysis import logs as analysis_logs
-
-    per_channel = analysis_logs.bus_log_channel_counts(log_path) if log_path else {}
-    res["bus_log_events"] = sum(per_channel.values()) if log_path else None
-    if per_channel:
-        res["bus_log_channels"] = per_channel
-        # UDP multicast gives no delivery guarantee: on a loaded machine lcm-logger may miss a datagram
-        # (the ECU and plant count their own misses separately). Say so instead of hiding it.
-        if a.plant != "probe" and log_path.endswith(".lcmlog"):  # the plant state is published on LCM only
-            res["bus_log_missing_plant_state"] = int(round(a.duration * 1000)) + 1 - per_ch(res, "SEAT_PLANT_STATE")
-        # Every data frame either end put on the bus must be in the log (their own counters vs the log).
-        pb, eb = res.get("plant_bus"), res.get("ecu_stats")
-        if isinstance(pb, dict) and "data_tx" in pb:
-            res["bus_log_missing_sensor"] = pb["data_tx"] - per_ch(res, "SEAT_SENSOR")
-        if isinstance(eb, dict) and "tx_frames" in eb:
-            res["bus_log_missing_ecu"] = eb["tx_frames"] - sum(
-                per_ch(res, c) for c in ("SEAT_DAMPER_CMD", "SEAT_ECU_STATUS", "SEAT_ECU_COUNTERS"))
+    bus_log_facts(a, res, log_path)
     if isinstance(res.get("plant_bus"), dict):
         res["faults_injected"] = fault_counts(res["plant_bus"])
     res["failsafe"] = failsafe_of(os.path.join(out, "ecu_trace.csv"))
