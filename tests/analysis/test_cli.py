@@ -246,8 +246,7 @@ def test_lcm_plant_state_log_summary(capsys, tmp_path):
     """An LCM eventlog with the project's plant_state channel summarises like the CSV of the same data."""
     from roller_seat_analysis import logs
     ps = next((c for c in logs.load_lcm_types() if c.__name__ == "plant_state"), None)
-    if ps is None:
-        pytest.skip("seat_lcm.plant_state not generated")
+    assert ps is not None, "seat_lcm.plant_state missing from the generated LCM types (tools/protogen)"
     import lcm
     fs = 1000.0
     t = np.arange(12000) / fs

@@ -239,8 +239,7 @@ def test_lcm_project_plant_state_type(tmp_path):
     """The project's own type (firmware/protocol/seat_plant.lcm, generated seat_lcm.plant_state)."""
     types = logs.load_lcm_types()
     ps = next((c for c in types if c.__name__ == "plant_state"), None)
-    if ps is None:
-        pytest.skip("seat_lcm.plant_state not generated")
+    assert ps is not None, "seat_lcm.plant_state missing from the generated LCM types (tools/protogen)"
     evs = []
     for i in range(30):
         m = ps()
@@ -314,8 +313,7 @@ def test_candump_empty_and_bad_dbc(tmp_path, test_db):
 
 def test_candump_with_project_dbc(tmp_path):
     """Every message of firmware/protocol/seat_ecu.dbc survives encode -> candump -L file -> decode."""
-    if not logs.DEFAULT_DBC.is_file():
-        pytest.skip("firmware/protocol/seat_ecu.dbc not there yet")
+    assert logs.DEFAULT_DBC.is_file(), logs.DEFAULT_DBC
     import can
     import cantools
     db = cantools.database.load_file(str(logs.DEFAULT_DBC))
@@ -362,8 +360,7 @@ def test_lcm_plant_state_stream_validation(tmp_path, test_lcm_type):
 def test_lcm_plant_state_lost_samples(tmp_path):
     """A recorder that dropped messages (seen in a real SIL lcm-logger log): named by the seq jump."""
     ps = next((c for c in logs.load_lcm_types() if c.__name__ == "plant_state"), None)
-    if ps is None:
-        pytest.skip("seat_lcm.plant_state not generated")
+    assert ps is not None, "seat_lcm.plant_state missing from the generated LCM types (tools/protogen)"
     evs = []
     for i in list(range(50)) + list(range(90, 120)):
         m = ps()
@@ -378,8 +375,7 @@ DATA = Path(__file__).parent / "data"
 
 def test_real_sil_candump_excerpt():
     """A real `candump -L vcan0` excerpt of a SIL run decodes with the project's DBC, lockstep visible."""
-    if not logs.DEFAULT_DBC.is_file():
-        pytest.skip("firmware/protocol/seat_ecu.dbc not there")
+    assert logs.DEFAULT_DBC.is_file(), logs.DEFAULT_DBC
     log = logs.read_candump(Path(__file__).parents[1] / "protocol" / "data" / "sil_vcan.candump.log")
     assert {"SEAT_SENSOR", "SEAT_DAMPER_CMD", "SEAT_ECU_STATUS", "SEAT_ECU_COUNTERS"} <= set(log)
     assert set(log.unknown_ids) <= {0x7F0, 0x7F1, 0x7F2, 0x7F3}      # the SIL's sync frames
@@ -394,8 +390,7 @@ def test_real_sil_candump_excerpt():
 
 def test_real_sil_lcm_excerpt():
     """A real lcm-logger excerpt: every project channel decodes; the recorder's lost messages are named."""
-    if not any(c.__name__ == "plant_state" for c in logs.load_lcm_types()):
-        pytest.skip("seat_lcm types not generated")
+    assert any(c.__name__ == "plant_state" for c in logs.load_lcm_types()), "generated seat_lcm types missing"
     p = DATA / "sil_lcm_excerpt.lcmlog"
     log = logs.read_lcm_log(p)
     assert {"SEAT_SENSOR", "SEAT_DAMPER_CMD", logs.PLANT_STATE_CHANNEL} <= set(log)

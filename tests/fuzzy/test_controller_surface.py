@@ -16,8 +16,8 @@ EVALS = ([Path(os.environ["SEAT_FUZZY_EVAL"])] if os.environ.get("SEAT_FUZZY_EVA
 EVAL = next((p for p in EVALS if p.exists()), None)
 
 
-@pytest.mark.skipif(EVAL is None, reason="seat_fuzzy_eval not built (run tools/test or build the dev preset)")
 def test_surface_small(tmp_path: Path):
+    assert EVAL is not None, "seat_fuzzy_eval not built (run tools/test or build the dev preset)"
     out = tmp_path / "ctrl"
     p = subprocess.run([sys.executable, str(TOP / "tools" / "controller_surface"), "--grid", "21", "--random", "500",
                         "--out-dir", str(out), "--eval", str(EVAL)], capture_output=True, text=True, timeout=300)

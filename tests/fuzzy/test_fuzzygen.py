@@ -167,10 +167,10 @@ def test_other_rules_and_output_centres(tmp_path: Path):
     assert (tmp_path / "opt.fll").exists() and (tmp_path / "opt.fis").exists()
 
 
-@pytest.mark.skipif(shutil.which("fuzzylite") is None, reason="Debian fuzzylite CLI not installed")
 @pytest.mark.parametrize("fmt", ["fis", "fll"])
 def test_exports_load_in_fuzzylite(fmt: str, tmp_path: Path):
     """fuzzylite imports the exported .fis / .fll; analytic points within 1 N*s/m (its default resolution)."""
+    assert shutil.which("fuzzylite"), "fuzzylite CLI missing (tools/bootstrap installs the Debian package fuzzylite)"
     fld = tmp_path / "in.fld"
     fld.write_text("e ec\n0 0\n-0.02 -0.3\n0 0.15\n0.02 0.3\n")
     src = TOP / "firmware" / "config" / f"seat_fuzzy.{fmt}"

@@ -26,8 +26,18 @@ def _plant() -> Path | None:
 
 
 PLANT = _plant()
-needs_plant = pytest.mark.skipif(PLANT is None, reason="no roller_plant built: set SEAT_BUILD_DIR or build "
-                                                       "build/dev (cmake --build --preset dev --target roller_plant)")
+NO_PLANT = ("no roller_plant built: set SEAT_BUILD_DIR or build build/dev "
+            "(cmake --build --preset dev --target roller_plant; tools/test does)")
+
+
+@pytest.fixture
+def plant_built():
+    """Fails (does not skip) without a built plant: every tools/test run has one."""
+    if PLANT is None:
+        pytest.fail(NO_PLANT)
+
+
+needs_plant = pytest.mark.usefixtures("plant_built")
 
 
 def run(*args, timeout=600):
@@ -38,7 +48,7 @@ def run(*args, timeout=600):
 @pytest.fixture(scope="module")
 def study(tmp_path_factory):
     if PLANT is None:
-        pytest.skip("no roller_plant built")
+        pytest.fail(NO_PLANT)
     out = tmp_path_factory.mktemp("sens") / "out"
     out.mkdir()
     (out / "old_result.txt").write_text("from an earlier study")     # a complete new study replaces the folder

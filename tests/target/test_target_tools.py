@@ -39,7 +39,13 @@ def elf_with_vectors_at(tmp_path: Path, base: int, name: str) -> Path:
     return elf
 
 
-needs_arm = pytest.mark.skipif(shutil.which("arm-none-eabi-gcc") is None, reason="arm-none-eabi-gcc missing")
+@pytest.fixture
+def arm_gcc():
+    """Fails (does not skip) without the cross compiler: tools/bootstrap installs gcc-arm-none-eabi."""
+    assert shutil.which("arm-none-eabi-gcc"), "arm-none-eabi-gcc missing (tools/bootstrap installs gcc-arm-none-eabi)"
+
+
+needs_arm = pytest.mark.usefixtures("arm_gcc")
 
 
 def test_dry_run_bin_prints_openocd_program_verify_reset_at_flash_base(tmp_path):
