@@ -26,8 +26,9 @@ set_tests_properties(Plant.CalibratedEnvelope.NoFig10RunDiverges PROPERTIES LABE
                      SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 # ETDRK4 (the default) against the reference RK4 with the analysis package's metrics (MODEL.md N5):
-# the N3 cases (8 runs of 10 s) and, label long, the paper point over 10 seeds x 600 s per seat (96 runs,
-# two at a time; ~2 min CPU in the dev build; not registered under the sanitizers, ~1 h there).
+# the N3 cases (8 runs of 10 s) and, label long, the paper point and the calibrated profile, each over 10 seeds
+# x 600 s per seat (80 runs each, two at a time; ~2 min CPU each in the dev build; not registered under the
+# sanitizers, ~1 h there).
 if(TARGET roller_plant)
   add_test(NAME Plant.IntegratorN3Cases
            COMMAND ${SEAT_PYTHON} -m pytest -q -s -p no:cacheprovider
@@ -44,6 +45,13 @@ if(TARGET roller_plant)
              COMMAND ${SEAT_PYTHON} -m pytest -q -s -p no:cacheprovider
                      ${CMAKE_CURRENT_SOURCE_DIR}/ctest_integrator_accuracy.py -k paper_point)
     set_tests_properties(Plant.IntegratorPaperPoint PROPERTIES
+      ENVIRONMENT "SEAT_PLANT=$<TARGET_FILE:roller_plant>" TIMEOUT 900 RUN_SERIAL TRUE PROCESSORS 2
+      LABELS "plant;long")
+    # The same paired comparison in the calibrated profile (--profile calibrated, MODEL.md N5 and K).
+    add_test(NAME Plant.IntegratorCalibrated
+             COMMAND ${SEAT_PYTHON} -m pytest -q -s -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/ctest_integrator_accuracy.py -k calibrated)
+    set_tests_properties(Plant.IntegratorCalibrated PROPERTIES
       ENVIRONMENT "SEAT_PLANT=$<TARGET_FILE:roller_plant>" TIMEOUT 900 RUN_SERIAL TRUE PROCESSORS 2
       LABELS "plant;long")
   endif()

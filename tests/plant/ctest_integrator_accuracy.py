@@ -12,12 +12,18 @@ package's (ISO 2631-1 Wk a_w and VDV, Welch PSD peak in 0.5-4 Hz), computed from
   are compared through the paired difference and its standard error (sd of the per-seed differences /
   sqrt 10). The table and the count of comparisons with |diff| >= 2 se are printed; the test fails when a
   difference exceeds the Bonferroni bound of the 12 comparisons (``family_bound``: 3.8 se), which an
-  unbiased integrator passes with probability 95 %. ctest label ``long`` (96 runs of 600 s, two at a time:
+  unbiased integrator passes with probability 95 %. ctest label ``long`` (80 runs of 600 s, two at a time:
   1 min 50 s CPU in the dev build, so about 1 min wall on 2 idle CPUs; 6 min at load 12-15).
+* ``test_calibrated``: the same paired comparison in the calibrated profile (``--profile calibrated``,
+  MODEL.md section K: road class C, drum and tyre enveloping, seat end stops, damper lag 6.5 ms), 10 seeds
+  x 600 s per seat. There the seat's response is not chaotic: the paired differences are about 1e-5 of
+  the seed spread (<= 0.0005 % of the mean) and their standard error resolves that systematic truncation
+  difference (a_w about 5 se). A comparison fails when it exceeds both the Bonferroni bound and the N3
+  bound, 0.1 % of the reference's mean. ctest label ``long`` (80 runs of 600 s, as ``test_paper_point``).
 
 Named ``ctest_*`` so that the top-level pytest run does not collect them: ctest passes the plant of
-this build in SEAT_PLANT. ``python ctest_integrator_accuracy.py [--seeds N] [--record S]`` prints the
-paper-point table of MODEL.md N5.
+this build in SEAT_PLANT. ``python ctest_integrator_accuracy.py [--seeds N] [--record S] [--profile P]``
+prints the paper-point (``--profile paper``, the default) or calibrated-profile table of MODEL.md N5.
 """
 import math
 import os
@@ -80,13 +86,15 @@ def test_n3_cases(tmp_path, seat, road):
         assert abs(rel) < 1e-3, f"{seat} road {road}: {k} {new[k]} (etdrk4) vs {ref[k]} (rk4)"
 
 
-def paper_point_table(tmp, seeds, record_s, seats=SEATS, ref="rk4", new="etdrk4", sets=()):
+def paper_point_table(tmp, seeds, record_s, seats=SEATS, ref="rk4", new="etdrk4", sets=(), profile="paper"):
     """Per seat and metric: (mean ref, se ref, mean new, se new, mean paired difference new - ref, its se).
-    `sets`: further ``key=value`` overrides for every run."""
+    `sets`: further ``key=value`` overrides for every run; `profile`: the plant's ``--profile``."""
     rows = {}
     for seat in seats:
+        extra = ["--profile", profile]
         # the ps seat swings past the 0.15 m divergence guard on long records (MODEL.md N3): guard only
-        extra = ["--set", "seat.defl_limit_m=0.25"] if seat == "ps" else []
+        if seat == "ps":
+            extra += ["--set", "seat.defl_limit_m=0.25"]
         for kv in sets:
             extra += ["--set", kv]
         # two runs at a time (the machine's 2 CPUs; results do not depend on the scheduling)
@@ -102,13 +110,15 @@ def paper_point_table(tmp, seeds, record_s, seats=SEATS, ref="rk4", new="etdrk4"
     return rows
 
 
-def print_table(rows, seeds, record_s, ref="rk4", new="etdrk4"):
-    print(f"paper point, {seeds} seeds x {record_s:.0f} s per seat (mean +- standard error; diff = {new} - {ref}, "
+def print_table(rows, seeds, record_s, ref="rk4", new="etdrk4", profile="paper"):
+    where = "paper point" if profile == "paper" else f"{profile} profile"
+    print(f"{where}, {seeds} seeds x {record_s:.0f} s per seat (mean +- standard error; diff = {new} - {ref}, "
           "paired)")
-    print(f"| seat | metric | {ref} | {new} | difference | |diff| / se |")
-    print("|---|---|---|---|---|---|")
+    print(f"| seat | metric | {ref} | {new} | difference | |diff| / se | diff / {ref} |")
+    print("|---|---|---|---|---|---|---|")
     for (seat, k), (ma, sa, mb, sb, md, sd) in rows.items():
-        print(f"| {seat} | {k} | {ma:.4f} ± {sa:.4f} | {mb:.4f} ± {sb:.4f} | {md:+.4f} ± {sd:.4f} | {abs(md) / sd:.2f} |")
+        print(f"| {seat} | {k} | {ma:.4f} ± {sa:.4f} | {mb:.4f} ± {sb:.4f} | {md:+.3g} ± {sd:.2g} | {abs(md) / sd:.2f} "
+              f"| {100 * md / ma:+.4f} % |")
 
 
 def family_bound(n_seeds, n_comparisons, alpha=0.05):
@@ -122,17 +132,35 @@ def family_bound(n_seeds, n_comparisons, alpha=0.05):
     return float(stats.t.ppf(1.0 - alpha / (2.0 * n_comparisons), n_seeds - 1))
 
 
-def test_paper_point(tmp_path):
-    seeds, record_s = 10, 600.0
-    rows = paper_point_table(tmp_path, seeds, record_s)
-    print_table(rows, seeds, record_s)
+def check_paired(tmp, seeds, record_s, profile, rel_tol=None):
+    """Paired table of `profile` printed; fails when a difference exceeds the Bonferroni bound and, when
+    `rel_tol` is given, also exceeds `rel_tol` times the reference's mean (the N3 bound of a non-chaotic
+    record, where the paired difference is a resolvable truncation error rather than chaotic spread)."""
+    rows = paper_point_table(tmp, seeds, record_s, profile=profile)
+    print_table(rows, seeds, record_s, profile=profile)
     over2 = [f"{seat} {k} ({abs(md) / sd:.2f} se)" for (seat, k), (_, _, _, _, md, sd) in rows.items()
              if not abs(md) < 2.0 * sd]
     print(f"|diff| >= 2 se: {len(over2)} of {len(rows)} comparisons {over2}")
     c = family_bound(seeds, len(rows))
-    bad = [f"{seat} {k}: difference {md:+.5f} = {abs(md) / sd:.2f} se (bound {c:.2f} se)"
-           for (seat, k), (_, _, _, _, md, sd) in rows.items() if not abs(md) < c * sd]
+    rel = max(abs(md / ma) for (ma, _, _, _, md, _) in rows.values())
+    print(f"largest |diff| / reference mean: {100 * rel:.5f} %")
+    bad = [f"{seat} {k}: difference {md:+.3g} = {abs(md) / sd:.2f} se (bound {c:.2f} se), "
+           f"{100 * md / ma:+.5f} % of the reference"
+           for (seat, k), (ma, _, _, _, md, sd) in rows.items()
+           if not abs(md) < c * sd and not (rel_tol is not None and abs(md) < rel_tol * abs(ma))]
     assert not bad, "; ".join(bad)
+
+
+def test_paper_point(tmp_path):
+    check_paired(tmp_path, 10, 600.0, "paper")
+
+
+def test_calibrated(tmp_path):
+    # The calibrated profile is not chaotic for the seat: the per-seed differences are ~1e-5 of the
+    # seed-to-seed spread, so the paired standard error resolves the integrators' O(h^4) truncation
+    # difference (0.0005 % of a_w, about 5 se; MODEL.md N5). Such a comparison also passes within the N3
+    # bound of the issue, 0.1 % of the reference's mean.
+    check_paired(tmp_path, 10, 600.0, "calibrated", rel_tol=1e-3)
 
 
 if __name__ == "__main__":
@@ -146,7 +174,8 @@ if __name__ == "__main__":
     ap.add_argument("--ref", default="rk4", help="reference: etdrk4, rk4 or rk4:STEP_S (default rk4, 2e-4 s)")
     ap.add_argument("--new", default="etdrk4", help="compared integrator, same forms")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override for every run")
+    ap.add_argument("--profile", default="paper", choices=["paper", "calibrated"], help="the plant's --profile")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as d:
-        rows = paper_point_table(d, a.seeds, a.record, a.seats.split(","), a.ref, a.new, a.set)
-        print_table(rows, a.seeds, a.record, a.ref, a.new)
+        rows = paper_point_table(d, a.seeds, a.record, a.seats.split(","), a.ref, a.new, a.set, a.profile)
+        print_table(rows, a.seeds, a.record, a.ref, a.new, a.profile)
