@@ -71,6 +71,7 @@ Simulator::Simulator(const Params &p, Seat seat)
   in.c_cmd_Nspm = 0.0;
   eq_ = model_.equilibrium(in);
   x_ = eq_.x;
+  seat_rel_eq_m_ = model_.seat_rel(eq_.x);
   ph_[0] = ph_[1] = SoilPhase::Contact;
 }
 
@@ -533,12 +534,18 @@ bool Simulator::check_bounds(std::string *why) const {
       "c_semi"};
   // cheap checks first; the message stream is only built on a failure
   const Params &p = model_.params();
-  double nan_probe = 0.0;  // x * 0 is +-0 for finite x and NaN for inf/NaN: one vectorised pass
-  for (int i = 0; i < kNState; ++i) nan_probe += x_[i] * 0.0;
-  bool bad = !(nan_probe == 0.0);
+  // x * 0 is +-0 for finite x and NaN for inf/NaN; a sum of such terms is NaN iff one is, in any order, so
+  // two interleaved partial sums (one SSE2 pair of lanes per pass) give the same verdict as one
+  double probe[2] = {0.0, 0.0};
+  for (int i = 0; i + 1 < kNState; i += 2) {
+    probe[0] += x_[i] * 0.0;
+    probe[1] += x_[i + 1] * 0.0;
+  }
+  bool bad = !(probe[0] + probe[1] + x_[kNState - 1] * 0.0 == 0.0);
+  static_assert(kNState % 2 == 1, "the probe's last term is the odd state");
   for (int i : {kZs, kZc, kZf, kZd}) bad |= std::fabs(x_[i] - eq_.x[i]) > p.limits.body_disp_m;
   for (int i : {kPhiC, kThC, kPhiF, kThFf, kThRf, kThD}) bad |= std::fabs(x_[i]) > p.limits.angle_rad;
-  bad |= std::fabs(model_.seat_rel(x_) - model_.seat_rel(eq_.x)) > p.seat.defl_limit_m;
+  bad |= std::fabs(model_.seat_rel(x_) - seat_rel_eq_m_) > p.seat.defl_limit_m;
   if (!bad) return true;
   std::ostringstream o;
   o.precision(6);
@@ -565,7 +572,7 @@ bool Simulator::check_bounds(std::string *why) const {
       *why = o.str();
       return false;
     }
-  const double defl = model_.seat_rel(x_) - model_.seat_rel(eq_.x);
+  const double defl = model_.seat_rel(x_) - seat_rel_eq_m_;
   if (std::fabs(defl) > p.seat.defl_limit_m) {
     o << "seat deflection = " << defl << " m (bound +-" << p.seat.defl_limit_m
       << " m, seat.defl_limit_m) at t = " << t << " s";
@@ -586,7 +593,7 @@ Outputs Simulator::sample() {
   Outputs o;
   o.seat_acc_mps2 = dx[kVel + kZs];
   o.cab_floor_acc_mps2 = dx[kVel + kZc] + L.x_seat_m * dx[kVel + kPhiC] + L.y_seat_m * dx[kVel + kThC];
-  o.seat_defl_m = model_.seat_rel(x_) - model_.seat_rel(eq_.x);
+  o.seat_defl_m = model_.seat_rel(x_) - seat_rel_eq_m_;
   o.seat_rate_mps = model_.seat_rel_rate(x_);
   o.c_semi_Nspm = seat_is_semi_active(model_.seat()) ? x_[kCact] : 0.0;
   o.drum_contact_force_N = det.F_soil_N[0] + det.F_soil_N[1];

@@ -65,6 +65,7 @@ class Simulator {
   Model model_;
   Road road_;
   Equilibrium eq_;
+  double seat_rel_eq_m_ = 0.0;  ///< Model::seat_rel(eq_.x): the seat deflection's zero, m
   State x_;
   SoilPhase ph_[2];
   int64_t k_ = 0;
