@@ -219,14 +219,15 @@ def _load_plant_npy(p: Path) -> np.ndarray:
     return arr
 
 
-def _validated_npy(p, arr, want, rel_tol):
-    """The columns `want` of a plant .npy array (views, no copy), validated like a CSV (rows 0-based)."""
+def _validated_npy(p, arr, want, rel_tol, contiguous=False, stats=None):
+    """The columns `want` of a plant .npy array (views, no copy; with `contiguous` contiguous copies,
+    validated on the copies), validated like a CSV (rows 0-based); `stats` as for :func:`_validate_stream`."""
     missing = [c for c in want if c not in arr.dtype.names]
     if missing:
         raise LogError(p, f"no field(s) {', '.join(missing)} (fields: {', '.join(arr.dtype.names)})")
-    chunk = {c: arr[c] for c in want}
+    chunk = {c: np.ascontiguousarray(arr[c]) if contiguous else arr[c] for c in want}
     try:
-        yield from _validate_stream(p, [chunk], want, rel_tol, lambda i: (None, f"row {i}: "))
+        yield from _validate_stream(p, [chunk], want, rel_tol, lambda i: (None, f"row {i}: "), stats=stats)
     except _TooFew as e:
         raise LogError(p, "no data rows" if e.n == 0 else f"{e.n} data row; at least 2 are needed") from None
 
@@ -315,13 +316,15 @@ class _TooFew(Exception):
         self.n = n
 
 
-def _validate_stream(p, chunks, want, rel_tol, where, acc=None):
+def _validate_stream(p, chunks, want, rel_tol, where, acc=None, stats=None):
     """Validate consecutive column chunks: finite values, increasing time, uniform step, bounded acceleration.
 
     ``want[0]`` is the time column (s); `acc` the acceleration columns (default: the names ending in
     ``_mps2``), each bounded by :data:`ACC_LIMIT_MPS2`.  `where(i)` maps a 0-based row index to
     ``(line or None, text prefix)`` for the error message.
-    Yields ``(fs_hz, chunk)``; raises :class:`_TooFew` when fewer than 2 rows came.
+    Yields ``(fs_hz, chunk)``; raises :class:`_TooFew` when fewer than 2 rows came.  A dict `stats` receives
+    ``dt_median_s``, the median time step of the first chunk in s (the robust estimate the nominal step
+    starts from).
     """
     tkey = want[0]
     acc = [c for c in want if c.endswith("_mps2")] if acc is None else list(acc)
@@ -338,12 +341,22 @@ def _validate_stream(p, chunks, want, rel_tol, where, acc=None):
         n = len(chunk[tkey])
         if n == 0:
             continue
+        # One min/max pass per column (no temporaries); NaN propagates through both, so a column passes
+        # iff both extremes are finite (and, for accelerations, within the limit). Only a column that
+        # fails is searched for its first bad row (the messages name that row).
+        extremes = {c: (np.min(chunk[c]), np.max(chunk[c])) for c in want}
         for c in want:
+            lo, hi = extremes[c]
+            if math.isfinite(lo) and math.isfinite(hi):
+                continue
             bad = ~np.isfinite(chunk[c])
             if bad.any():
                 i = int(np.flatnonzero(bad)[0])
                 raise err(row0 + i, f"column {c} is {chunk[c][i]} (must be a finite number)")
         for c in acc:
+            lo, hi = extremes[c] if c in extremes else (np.min(chunk[c]), np.max(chunk[c]))
+            if -lo <= ACC_LIMIT_MPS2 and hi <= ACC_LIMIT_MPS2:
+                continue
             big = np.abs(chunk[c]) > ACC_LIMIT_MPS2
             if big.any():
                 i = int(np.flatnonzero(big)[0])
@@ -352,9 +365,9 @@ def _validate_stream(p, chunks, want, rel_tol, where, acc=None):
         tt = t if t_prev is None else np.concatenate([[t_prev], t])
         dt = np.diff(tt)
         off = 0 if t_prev is None else 1        # dt[k] ends at row (row0 + k + 1 - off)
-        nonmono = np.flatnonzero(dt <= 0)
-        if nonmono.size:
-            k = int(nonmono[0])
+        dt_lo, dt_hi = (float(np.min(dt)), float(np.max(dt))) if dt.size else (math.inf, -math.inf)
+        if dt_lo <= 0:
+            k = int(np.flatnonzero(dt <= 0)[0])
             raise err(row0 + k + 1 - off, f"time {tkey}={tt[k + 1]:.9g} does not increase (previous {tt[k]:.9g})")
         if dt_nom is None:
             if dt.size == 0:      # a one-row first chunk: wait for more
@@ -363,11 +376,17 @@ def _validate_stream(p, chunks, want, rel_tol, where, acc=None):
                 row0 += n
                 continue
             med = float(np.median(dt))         # robust to outliers (they fail the check below) ...
-            near = dt[np.abs(dt - med) <= rel_tol * med]
+            if stats is not None and row0 == 0:
+                stats["dt_median_s"] = med     # of this first chunk's steps (the whole record if one chunk)
+            tol = rel_tol * med
+            # |dt - med| <= tol for every step iff it holds at both extremes (rounding is monotonic): then
+            # the mean is over all steps, with no masked copy
+            near = dt if (dt_hi - med <= tol and med - dt_lo <= tol) else dt[np.abs(dt - med) <= tol]
             dt_nom = float(np.mean(near))      # ... and the mean of the rest is exact under jitter
             fs = 1.0 / dt_nom
-        dev = np.abs(dt - dt_nom) > rel_tol * dt_nom
-        if dev.any():
+        tol = rel_tol * dt_nom
+        if dt_hi - dt_nom > tol or dt_nom - dt_lo > tol:     # the extremes decide, as above
+            dev = np.abs(dt - dt_nom) > tol
             k = int(np.flatnonzero(dev)[0])
             raise err(row0 + k + 1 - off, f"non-uniform sampling: step {dt[k]:.9g} s, nominal {dt_nom:.9g} s "
                                           f"(allowed +-{rel_tol:.0%})")
@@ -387,6 +406,7 @@ class PlantLog(dict):
     fs_hz: float
     path: str
     meta: dict
+    dt_median_s: float | None
 
 
 def read_meta(path) -> dict:
@@ -403,20 +423,31 @@ def read_meta(path) -> dict:
     return meta
 
 
-def read_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL) -> PlantLog:
+def read_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL, contiguous: bool = False) -> PlantLog:
     """Read and validate a whole plant log: the CSV or the ``.npy`` record (``roller_plant --out FILE.npy``).
+
+    Parameters
+    ----------
+    contiguous : bool
+        From a ``.npy``: return contiguous copies of the columns (validated on the copies) instead of the
+        strided views of its rows, for code that makes several passes over them.
 
     Returns
     -------
     PlantLog
         dict ``column -> float64 array`` (the columns :data:`PLANT_COLUMNS` by default), with attributes
-        ``fs_hz`` (nominal sample rate, Hz), ``path`` and ``meta`` (side file / comment lines).  From a
-        ``.npy`` the arrays are read-only views of the memory-mapped file (no copy).
+        ``fs_hz`` (nominal sample rate, Hz), ``path``, ``meta`` (side file / comment lines) and
+        ``dt_median_s`` (median time step of the whole record in s from a ``.npy``, else None).  From a
+        ``.npy`` the arrays are read-only views of the memory-mapped file (no copy) unless `contiguous`.
     """
-    if _is_npy(_open_check(path)):
-        (fs, chunk), = list(iter_plant_csv(path, columns, rel_tol))
+    p = _open_check(path)
+    if _is_npy(p):
+        stats: dict = {}
+        arr = _load_plant_npy(p)
+        want = list(dict.fromkeys(["t_s", *(columns or PLANT_COLUMNS)]))
+        (fs, chunk), = list(_validated_npy(p, arr, want, rel_tol, contiguous, stats))
         out = PlantLog(chunk)
-        out.fs_hz, out.path = fs, str(path)
+        out.fs_hz, out.path, out.dt_median_s = fs, str(path), stats.get("dt_median_s")
         out.meta = read_meta(path)
         return out
     parts = defaultdict(list)
@@ -425,7 +456,7 @@ def read_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL) -> PlantLog:
         for c, v in chunk.items():
             parts[c].append(v)
     out = PlantLog({c: np.concatenate(v) for c, v in parts.items()})
-    out.fs_hz, out.path = fs, str(path)
+    out.fs_hz, out.path, out.dt_median_s = fs, str(path), None
     out.meta = read_meta(path)
     _, _, comments = plant_csv_header(path)
     if comments:

@@ -46,13 +46,18 @@ def column(data, name: str) -> np.ndarray:
         return np.asarray(getattr(data, name), dtype=float)
 
 
+def _read(csv_path) -> tuple:
+    """``(columns, median time step in s or None)`` of a plant record: see :func:`read_columns`."""
+    # only the columns the metrics use are read and checked; contiguous copies: the .npy record's columns
+    # are strided views of its rows, on which the checks and metrics take 4x longer than the copy costs
+    data = logs.read_plant_csv(str(csv_path), columns=COLS, contiguous=True)
+    return {c: np.ascontiguousarray(column(data, c)) for c in COLS}, getattr(data, "dt_median_s", None)
+
+
 def read_columns(csv_path) -> dict:
     """The plant record's :data:`COLS` (CSV or ``.npy``) as contiguous float arrays, read and validated by
     :func:`roller_seat_analysis.logs.read_plant_csv`."""
-    data = logs.read_plant_csv(str(csv_path), columns=COLS)  # only the columns the metrics use are read and checked
-    # contiguous copies: the .npy record's columns are strided views of its rows, on which the metrics
-    # take 4x longer than the copy costs (tools/bench sweep)
-    return {c: np.ascontiguousarray(column(data, c)) for c in COLS}
+    return _read(csv_path)[0]
 
 
 def sample_rate_hz(t_s: np.ndarray) -> float:
@@ -104,5 +109,8 @@ def plant_metrics(cols: dict, fs_hz: float | None = None, skip_s: float = 0.0,
 
 
 def metrics_from_csv(csv_path, skip_s: float = 0.0) -> dict:
-    """:func:`plant_metrics` of a plant CSV file."""
-    return plant_metrics(read_columns(csv_path), skip_s=skip_s)
+    """:func:`plant_metrics` of a plant record (CSV or ``.npy``)."""
+    cols, dt_median_s = _read(csv_path)
+    # the reader's median step of the whole record is the one sample_rate_hz would take again
+    fs_hz = None if dt_median_s is None else 1.0 / dt_median_s
+    return plant_metrics(cols, fs_hz=fs_hz, skip_s=skip_s)
