@@ -234,10 +234,11 @@ class WeightedStats:
 
     Metrics: overall weighted RMS a_w (ISO 2631-1 Eq. 1), unweighted RMS, VDV (Eq. 5, 4th power),
     MTVV (Eq. 6-7: maximum of the running RMS with linear integration over `tau_s`, the signal taken as
-    zero before the start), peak of |a_w(t)|.
+    zero before the start), peak of |a_w(t)|.  With ``a_w_only=True`` only a_w is accumulated (e.g. the
+    cab floor of a SEAT factor); the other properties are then NaN.
     """
 
-    def __init__(self, fs_hz: float, weighting: str | None = "Wk", tau_s: float = 1.0):
+    def __init__(self, fs_hz: float, weighting: str | None = "Wk", tau_s: float = 1.0, a_w_only: bool = False):
         if not (fs_hz > 0 and math.isfinite(fs_hz)):
             raise ValueError(f"sample rate must be a positive number, got {fs_hz!r}")
         self.fs_hz = float(fs_hz)
@@ -250,6 +251,7 @@ class WeightedStats:
         self._n_win = max(1, int(round(tau_s * fs_hz)))
         self._tail = np.zeros(self._n_win - 1)
         self._max_win = 0.0
+        self.a_w_only = bool(a_w_only)
 
     def feed(self, acc_mps2: np.ndarray) -> np.ndarray:
         """Add one chunk; returns its weighted version (m/s^2)."""
@@ -258,12 +260,17 @@ class WeightedStats:
         sq = aw * aw
         self.n += a.size
         self._s2_w += float(np.sum(sq))
-        self._s4_w += float(np.sum(sq * sq))
-        self._s2_raw += float(np.sum(a * a))   # not np.dot: BLAS threads cost ms per call on a busy machine
+        if self.a_w_only:
+            return aw
+        tmp = np.multiply(sq, sq)               # one scratch array for the three element-wise temporaries
+        self._s4_w += float(np.sum(tmp))
+        self._s2_raw += float(np.sum(np.multiply(a, a, out=tmp)))  # not np.dot: BLAS threads cost ms per call on a busy machine
         if a.size:
-            self._peak_w = max(self._peak_w, float(np.max(np.abs(aw))))
+            self._peak_w = max(self._peak_w, float(np.max(np.abs(aw, out=tmp))))
             ext = np.concatenate([self._tail, sq])
-            cs = np.concatenate([[0.0], np.cumsum(ext)])
+            cs = np.empty(ext.size + 1)
+            cs[0] = 0.0
+            np.cumsum(ext, out=cs[1:])
             lo, hi = self._tail.size + 1, ext.size + 1   # window sums ending at each new sample (slices, not a gather)
             win = cs[lo:hi] - cs[lo - self._n_win:hi - self._n_win]
             self._max_win = max(self._max_win, float(np.max(win)))
@@ -278,27 +285,27 @@ class WeightedStats:
     @property
     def rms(self) -> float:
         """Unweighted RMS in m/s^2 (the paper's Eq. 17 as printed)."""
-        return math.sqrt(self._s2_raw / self.n) if self.n else math.nan
+        return math.sqrt(self._s2_raw / self.n) if self.n and not self.a_w_only else math.nan
 
     @property
     def vdv(self) -> float:
         """Vibration dose value (int a_w^4 dt)^(1/4) in m/s^1.75."""
-        return (self._s4_w / self.fs_hz) ** 0.25
+        return (self._s4_w / self.fs_hz) ** 0.25 if not self.a_w_only else math.nan
 
     @property
     def mtvv(self) -> float:
         """Maximum transient vibration value (max 1 s running RMS) in m/s^2."""
-        return math.sqrt(max(self._max_win, 0.0) / self._n_win)
+        return math.sqrt(max(self._max_win, 0.0) / self._n_win) if not self.a_w_only else math.nan
 
     @property
     def peak(self) -> float:
         """Peak |a_w(t)| in m/s^2."""
-        return self._peak_w
+        return self._peak_w if not self.a_w_only else math.nan
 
     @property
     def crest_factor(self) -> float:
         """Peak / RMS of the weighted signal (dimensionless); ISO 2631-1 advises VDV when it exceeds 9."""
-        return self._peak_w / self.a_w if self.a_w > 0 else math.nan
+        return self._peak_w / self.a_w if self.a_w > 0 and not self.a_w_only else math.nan
 
 
 def _stats(acc_mps2, fs_hz: float, weighting: str | None, tau_s: float = 1.0) -> WeightedStats:

@@ -91,6 +91,8 @@ def plant_metrics(cols: dict, fs_hz: float | None = None, skip_s: float = 0.0,
     t = np.asarray(cols["t_s"], dtype=float)
     fs = sample_rate_hz(t) if fs_hz is None else float(fs_hz)
     keep = t >= t[0] + skip_s
+    if keep.all():           # no transient to drop: the columns themselves, not masked copies
+        keep = slice(None)
     acc = column(cols, "seat_acc_mps2")[keep]
     defl = column(cols, "seat_defl_m")[keep]
     res = max(psd_resolution_hz, fs / len(acc)) if len(acc) else psd_resolution_hz
@@ -98,11 +100,12 @@ def plant_metrics(cols: dict, fs_hz: float | None = None, skip_s: float = 0.0,
                                    "cab_floor_acc_mps2": column(cols, "cab_floor_acc_mps2")[keep]},
                                   fs, label="plant", resolution_hz=res)
     out = {k: float(getattr(s, k)) for k in SUMMARY_METRICS}
+    defl_abs = np.abs(defl)
     out.update({
-        "defl_max_abs_m": float(np.max(np.abs(defl))),
+        "defl_max_abs_m": float(np.max(defl_abs)),
         "defl_p2p_m": float(np.max(defl) - np.min(defl)),
         "c_semi_mean_Nspm": float(np.mean(column(cols, "c_semi_Nspm")[keep])),
-        "defl_p95_abs_m": float(np.percentile(np.abs(defl), 95)),
+        "defl_p95_abs_m": float(np.percentile(defl_abs, 95)),
         "rate_p95_abs_mps": float(np.percentile(np.abs(column(cols, "seat_rate_mps")[keep]), 95)),
     })
     return out

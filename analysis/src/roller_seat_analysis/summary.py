@@ -132,7 +132,7 @@ class _Summariser:
         self.fs_hz = fs_hz
         self.weighting = weighting
         self.seat = iso2631.WeightedStats(fs_hz, weighting)
-        self.floor = iso2631.WeightedStats(fs_hz, weighting)
+        self.floor = iso2631.WeightedStats(fs_hz, weighting, a_w_only=True)  # the SEAT factor needs a_w only
         self.has_floor = True
         self.welch = spectral.WelchAccumulator(fs_hz, resolution_hz)
         self.keep_series = keep_series

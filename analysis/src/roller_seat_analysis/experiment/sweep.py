@@ -138,16 +138,18 @@ def write_table(rows: list, out_dir: Path) -> tuple:
     return csv_path, pq_path
 
 
-def prefetch_imports() -> threading.Thread:
+def prefetch_imports(metrics: bool = True) -> threading.Thread:
     """Import, in a background thread, what the first finished run and the results table need (SciPy's
-    signal package for the metrics, pyarrow, and pandas, which pyarrow loads on its first conversion):
+    signal package for the metrics, unless `metrics` is False because the runs' metrics are computed on a
+    Dask cluster's workers; pyarrow, and pandas, which pyarrow loads on its first conversion):
     about a CPU second that then overlaps the first simulations instead of stalling a worker thread after
     them. Start it once the runs are submitted (no other thread of this process is importing then)."""
     def work():
         try:
             import pyarrow as pa
 
-            from roller_seat_analysis import summary  # noqa: F401  (scipy.signal)
+            if metrics:
+                from roller_seat_analysis import summary  # noqa: F401  (scipy.signal)
 
             pa.array([0.0])
         except Exception:  # noqa: BLE001 - only a head start; the real imports report any error
@@ -187,7 +189,7 @@ def run_batch(client, items, journal: Path, plant: str, sil: str, keep_dir: str 
     for r, i in todo:
         f = client.submit(runner.execute, r, i, plant, sil, keep_dir, skip_s, key=f"run-{i}", pure=False)
         futs[f] = (r, i)
-    prefetch_imports()
+    prefetch_imports(metrics=isinstance(client, LocalPool))
     with open(journal, "a") as jf:
         for f in as_completed(list(futs)):
             r, i = futs[f]
