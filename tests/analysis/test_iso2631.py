@@ -233,3 +233,15 @@ def test_mtvv_of_rectangular_pulses():
     assert I.mtvv(np.full(3000, 2.0), fs, None) == pytest.approx(2.0, rel=1e-12)
     assert I.mtvv(np.full(3000, 2.0), fs, None, tau_s=0.125) == pytest.approx(2.0, rel=1e-12)
     assert I.mtvv(np.full(500, 2.0), fs, None) == pytest.approx(2.0 * math.sqrt(0.5), rel=1e-12)  # zero before start
+
+
+def test_a_w_only_accumulator_same_a_w():
+    """``a_w_only=True`` (the SEAT factor's floor) accumulates the same a_w; the other figures are NaN."""
+    from roller_seat_analysis import iso2631 as I
+
+    x = np.random.default_rng(9).normal(0.0, 2.0, 20000)
+    full, lean = I.WeightedStats(1000.0), I.WeightedStats(1000.0, a_w_only=True)
+    for part in np.array_split(x, 3):
+        assert np.array_equal(full.feed(part), lean.feed(part))
+    assert lean.a_w == full.a_w and lean.a_w == pytest.approx(I.a_w(x, 1000.0), rel=1e-12)
+    assert all(math.isnan(v) for v in (lean.vdv, lean.mtvv, lean.peak, lean.rms, lean.crest_factor))

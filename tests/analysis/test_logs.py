@@ -460,3 +460,44 @@ def test_npy_bad_inputs(tmp_path):
     cases.append((p, "row 5: time t_s=0.004 does not increase"))
     for path, word in cases:
         assert word in str(_err(path)), path
+
+
+def test_npy_contiguous_copies_and_median_step(tmp_path):
+    """``contiguous=True``: the same values as the memory-mapped views, in contiguous arrays; ``dt_median_s``
+    is numpy's median of the whole record's steps and fs its mean step (the steps are within tolerance)."""
+    t = np.arange(7001) / 1000.0 + np.tile([0.0, 3e-7], 3501)[:7001]   # jittered steps (all within +-1 %)
+    p = _plant_npy(tmp_path / "c.npy", t, np.cos(3 * t))
+    views, copies = logs.read_plant_csv(p), logs.read_plant_csv(p, contiguous=True)
+    for c in PLANT_COLUMNS:
+        assert copies[c].flags.c_contiguous and copies[c].flags.owndata, c
+        assert np.array_equal(views[c], copies[c]), c
+    assert copies.dt_median_s == float(np.median(np.diff(t)))
+    assert copies.fs_hz == views.fs_hz == 1.0 / float(np.mean(np.diff(t)))
+    csv = tmp_path / "c.csv"
+    csv.write_text(HEADER + "\n" + "\n".join(_rows(5)) + "\n")
+    assert logs.read_plant_csv(csv).dt_median_s is None
+
+
+@pytest.mark.parametrize("contiguous", [False, True])
+def test_npy_bad_values_name_the_first_bad_row(tmp_path, contiguous):
+    """Every check names the first offending row, whether it fails at the array's extremes or inside."""
+    t = np.arange(200) / 1000.0
+    good = _plant_npy(tmp_path / "g.npy", t, np.sin(t))
+    cases = []
+    for k, (col, row, value, word) in enumerate([
+            ("cab_floor_acc_mps2", 17, np.inf, "row 17: column cab_floor_acc_mps2 is inf"),
+            ("seat_acc_mps2", 150, -2e5, "row 150: column seat_acc_mps2 is -200000 m/s^2 (allowed: |a| <= 100000"),
+            ("seat_acc_mps2", 3, 1.5e5, "row 3: column seat_acc_mps2 is 150000 m/s^2"),
+            ("t_s", 120, 0.1195, "non-uniform sampling: step 0.0005 s"),
+            ("t_s", 60, -1.0, "row 60: time t_s=-1 does not increase")]):
+        arr = np.load(good)
+        arr[col][row] = value
+        if col == "seat_acc_mps2":
+            arr[col][row + 20] = value                      # a second bad row after the first
+        p = tmp_path / f"bad{k}.npy"
+        np.save(p, arr)
+        cases.append((p, word))
+    for path, word in cases:
+        with pytest.raises(LogError) as ei:
+            logs.read_plant_csv(path, contiguous=contiguous)
+        assert word in str(ei.value), (path, str(ei.value))

@@ -76,3 +76,15 @@ def test_bad_parameters(fs, res):
 def test_non_finite_rejected():
     with pytest.raises(ValueError, match="non-finite"):
         S.psd(np.array([0.0, math.nan] * 10000), 1000.0, 0.1)
+
+
+@pytest.mark.parametrize("n,nperseg", [(60001, 10000), (30000, 10000), (12345, 2000), (5000, 1001), (64, 8)])
+def test_welch_is_scipy_welch_bit_for_bit(n, nperseg):
+    """The module's Welch (one cached ShortTimeFFT) gives scipy.signal.welch's estimate to the last bit."""
+    x = np.random.default_rng(n).normal(0.3, 1.7, n)
+    step = nperseg - nperseg // 2
+    used = nperseg + ((n - nperseg) // step) * step
+    f_ref, p_ref = signal.welch(x[:used], fs=1000.0, window="hann", nperseg=nperseg, noverlap=nperseg // 2,
+                                detrend="constant", return_onesided=True, scaling="density", average="mean")
+    f, p = S._welch(x[:used], 1000.0, nperseg)
+    assert f.tobytes() == f_ref.tobytes() and p.tobytes() == p_ref.tobytes()
