@@ -46,13 +46,18 @@ def column(data, name: str) -> np.ndarray:
         return np.asarray(getattr(data, name), dtype=float)
 
 
+def _read(csv_path) -> tuple:
+    """``(columns, median time step in s or None)`` of a plant record: see :func:`read_columns`."""
+    # only the columns the metrics use are read and checked; contiguous copies: the .npy record's columns
+    # are strided views of its rows, on which the checks and metrics take 4x longer than the copy costs
+    data = logs.read_plant_csv(str(csv_path), columns=COLS, contiguous=True)
+    return {c: np.ascontiguousarray(column(data, c)) for c in COLS}, getattr(data, "dt_median_s", None)
+
+
 def read_columns(csv_path) -> dict:
     """The plant record's :data:`COLS` (CSV or ``.npy``) as contiguous float arrays, read and validated by
     :func:`roller_seat_analysis.logs.read_plant_csv`."""
-    data = logs.read_plant_csv(str(csv_path), columns=COLS)  # only the columns the metrics use are read and checked
-    # contiguous copies: the .npy record's columns are strided views of its rows, on which the metrics
-    # take 4x longer than the copy costs (tools/bench sweep)
-    return {c: np.ascontiguousarray(column(data, c)) for c in COLS}
+    return _read(csv_path)[0]
 
 
 def sample_rate_hz(t_s: np.ndarray) -> float:
@@ -86,6 +91,8 @@ def plant_metrics(cols: dict, fs_hz: float | None = None, skip_s: float = 0.0,
     t = np.asarray(cols["t_s"], dtype=float)
     fs = sample_rate_hz(t) if fs_hz is None else float(fs_hz)
     keep = t >= t[0] + skip_s
+    if keep.all():           # no transient to drop: the columns themselves, not masked copies
+        keep = slice(None)
     acc = column(cols, "seat_acc_mps2")[keep]
     defl = column(cols, "seat_defl_m")[keep]
     res = max(psd_resolution_hz, fs / len(acc)) if len(acc) else psd_resolution_hz
@@ -93,16 +100,20 @@ def plant_metrics(cols: dict, fs_hz: float | None = None, skip_s: float = 0.0,
                                    "cab_floor_acc_mps2": column(cols, "cab_floor_acc_mps2")[keep]},
                                   fs, label="plant", resolution_hz=res)
     out = {k: float(getattr(s, k)) for k in SUMMARY_METRICS}
+    defl_abs = np.abs(defl)
     out.update({
-        "defl_max_abs_m": float(np.max(np.abs(defl))),
+        "defl_max_abs_m": float(np.max(defl_abs)),
         "defl_p2p_m": float(np.max(defl) - np.min(defl)),
         "c_semi_mean_Nspm": float(np.mean(column(cols, "c_semi_Nspm")[keep])),
-        "defl_p95_abs_m": float(np.percentile(np.abs(defl), 95)),
+        "defl_p95_abs_m": float(np.percentile(defl_abs, 95)),
         "rate_p95_abs_mps": float(np.percentile(np.abs(column(cols, "seat_rate_mps")[keep]), 95)),
     })
     return out
 
 
 def metrics_from_csv(csv_path, skip_s: float = 0.0) -> dict:
-    """:func:`plant_metrics` of a plant CSV file."""
-    return plant_metrics(read_columns(csv_path), skip_s=skip_s)
+    """:func:`plant_metrics` of a plant record (CSV or ``.npy``)."""
+    cols, dt_median_s = _read(csv_path)
+    # the reader's median step of the whole record is the one sample_rate_hz would take again
+    fs_hz = None if dt_median_s is None else 1.0 / dt_median_s
+    return plant_metrics(cols, fs_hz=fs_hz, skip_s=skip_s)
