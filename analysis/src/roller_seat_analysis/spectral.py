@@ -8,6 +8,7 @@ Units: input m/s^2, PSD in (m/s^2)^2/Hz = m^2 s^-3 (the paper's Tab. 7 unit).
 from __future__ import annotations
 
 import functools
+import threading
 
 import numpy as np
 from scipy import signal
@@ -34,10 +35,15 @@ def _welch_reference(x: np.ndarray, fs_hz: float, nperseg: int):
                         detrend="constant", return_onesided=True, scaling="density", average="mean")
 
 
-@functools.lru_cache(maxsize=16)
 def _stft(fs_hz: float, nperseg: int) -> signal.ShortTimeFFT:
     """The ``ShortTimeFFT`` that ``scipy.signal.csd`` builds on every call for these settings (Hann window,
-    50 % overlap, one-sided, PSD scaling), built once per (sample rate, segment length). Read-only."""
+    50 % overlap, one-sided, PSD scaling), built once per (sample rate, segment length) and thread: the
+    object keeps small caches of its own, so threads (a sweep's local pool) do not share one."""
+    return _stft_of_thread(fs_hz, nperseg, threading.get_ident())
+
+
+@functools.lru_cache(maxsize=16)
+def _stft_of_thread(fs_hz: float, nperseg: int, thread_id: int) -> signal.ShortTimeFFT:  # noqa: ARG001 - cache key
     return signal.ShortTimeFFT(signal.get_window("hann", nperseg), nperseg - nperseg // 2, fs_hz,
                                fft_mode="onesided", mfft=nperseg, scale_to="psd", phase_shift=None)
 
