@@ -12,9 +12,10 @@ import argparse
 import json
 import os
 import re
-import socket
 import subprocess
 import sys
+
+from roller_seat_analysis.sil.procs import free_lcm_port
 
 TOP = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -47,13 +48,6 @@ def schema_errors(obj, schema, where="stats"):
     return errs
 
 
-def free_port():
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(("0.0.0.0", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
-
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -65,7 +59,7 @@ def main():
 
     # 1. alone
     stats = os.path.join(a.out, "alone.json")
-    url = f"lcm:udpm://239.255.76.67:{free_port()}?ttl=0"
+    url = f"lcm:udpm://239.255.76.67:{free_lcm_port(0)}?ttl=0"
     p = subprocess.run([os.path.join(a.build, "bin", "seat_ecu_sil"), "--bus", url, "--timeout-ms", "300",
                         "--stats", stats, "--quiet"], capture_output=True, text=True, timeout=60)
     with open(stats) as f:

@@ -13,20 +13,14 @@ import argparse
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
 
+from roller_seat_analysis.sil.procs import free_lcm_port
+
 TOP = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-
-def free_port():
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(("0.0.0.0", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
 
 
 def cpu_s(pid):
@@ -68,7 +62,7 @@ def main():
     # 1. signals
     for sig in (signal.SIGTERM, signal.SIGINT):
         stats = os.path.join(a.out, f"stats_{sig.name}.json")
-        url = f"lcm:udpm://239.255.76.67:{free_port()}?ttl=0"
+        url = f"lcm:udpm://239.255.76.67:{free_lcm_port(1)}?ttl=0"
         p = subprocess.Popen([ecu, "--bus", url, "--stats", stats, "--quiet"])
         time.sleep(0.5)
         t0 = time.monotonic()
@@ -86,7 +80,7 @@ def main():
         print(f"check_lifecycle: {sig.name} -> exit {rc} after {dt:.3f} s")
 
     # 2. plant-gone timeout without busy wait
-    url = f"lcm:udpm://239.255.76.67:{free_port()}?ttl=0"
+    url = f"lcm:udpm://239.255.76.67:{free_lcm_port(2)}?ttl=0"
     t0 = time.monotonic()
     p = subprocess.Popen([ecu, "--bus", url, "--timeout-ms", "1500", "--quiet"])
     time.sleep(1.2)
