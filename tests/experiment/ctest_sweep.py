@@ -79,6 +79,35 @@ config = ["%s", "/nonexistent/roller.toml"]
     assert len(lines) == n0 + 1 and lines[-1]["status"] == "failed"
 
 
+def test_diverged_run_error_names_no_removed_folder(tmp_path):
+    """A diverged run (exit 3) without keep_csv: the plant's "output so far kept in <path>" pointed into the
+    run's temporary folder, which the runner removes; the row says so (the same text on every rerun), and
+    with keep_csv the named partial record exists."""
+    spec = """
+[fixed]
+duration = 2
+seat = "ps"
+[fixed.set]
+"seat.defl_limit_m" = 0.001
+"""
+    errors = []
+    for k in range(2):
+        (tmp_path / "spec.toml").write_text(spec)
+        p = tool("sweep", tmp_path / "spec.toml", "--workers", 1, "-o", tmp_path / f"out{k}", "--no-progress")
+        assert p.returncode == 1, p.stderr  # every run failed
+        (row,) = read_csv_rows(tmp_path / f"out{k}" / "results.csv")
+        assert row["status"] == "failed" and row["error"].startswith("exit 3 (divergence)"), row
+        errors.append(row["error"])
+    assert "<removed run folder>" in errors[0] and "seat-run-" not in errors[0], errors[0]
+    assert "keep_csv = true" in errors[0]
+    assert errors[0] == errors[1]  # no temporary name in the table
+    (tmp_path / "spec.toml").write_text(spec + "[options]\nkeep_csv = true\n")
+    p = tool("sweep", tmp_path / "spec.toml", "--workers", 1, "-o", tmp_path / "kept", "--no-progress")
+    (row,) = read_csv_rows(tmp_path / "kept" / "results.csv")
+    kept = row["error"].split("output so far kept in ", 1)[1].split()[0]
+    assert Path(kept).is_file() and Path(kept).parent.parent == (tmp_path / "kept" / "runs").resolve(), row["error"]
+
+
 @pytest.mark.parametrize("text,needle", [
     ("[vary]\nseat = [\"ps\", \"xx\"]\n", ":2: [vary] seat"),
     ("[fixed]\nseat = \"ps\"\nduration = -1\n", ":3: [fixed] duration"),

@@ -130,7 +130,10 @@ def execute(run: Run, run_id: str, plant: str | None = None, sil: str | None = N
     try:
         if rc != 0:
             why = EXIT_TEXT.get(rc, "error")
-            row.update(status="failed", error=f"exit {rc} ({why}): {_tail(err)}")
+            if not keep_dir:  # the plant names the partial record it kept: in the temporary folder, removed below
+                err = err.replace(str(work) + os.sep, "<removed run folder>" + os.sep)
+            row.update(status="failed", error=f"exit {rc} ({why}): {_tail(err)}"
+                       + ("" if keep_dir or rc != 3 else "; a sweep spec's keep_csv = true keeps the partial record under runs/<id>/"))
             return row
         if not csv.exists():
             row.update(status="failed", error=f"exit 0 but no {csv.name} written: {_tail(err)}")
