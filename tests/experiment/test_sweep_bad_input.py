@@ -110,3 +110,35 @@ def test_every_run_failed_exits_1(tmp_path):
     assert "0/2 runs ok" in p.stdout
     assert "every run failed" in p.stderr and "unknown key" in p.stderr
     assert (tmp_path / "out" / "results.csv").is_file()     # the failures are still recorded
+
+
+# tools/optimize and plant_sim/calibrate share the sweep's command-line checks (cli_options.parse_checked):
+# the same output-folder edges give the same one line and exit 2, nothing created (optimize used to end in a
+# FileExistsError traceback for an -o that is a file)
+SPEC_TOOLS = {
+    "optimize": (TOP / "tools" / "optimize", TOP / "analysis" / "src" / "roller_seat_analysis" / "experiment"
+                 / "specs" / "optimize_example.toml"),
+    "calibrate": (TOP / "plant_sim" / "calibrate", TOP / "plant_sim" / "calibration" / "calibrate.toml"),
+}
+OUT_CASES = [
+    ("out-is-file", lambda d: _file(d), r"-o .*afile: is not a folder$"),
+    ("out-below-file", lambda d: _file(d) / "sub", r"-o .*afile/sub: .*afile is not a folder$"),
+    ("out-empty", lambda d: "", r"-o '': not a folder name$"),
+    ("out-device", lambda d: "/dev/null", r"-o /dev/null: is not a folder$"),
+]
+
+
+@pytest.mark.parametrize("tool", sorted(SPEC_TOOLS))
+@pytest.mark.parametrize("out,pattern", [c[1:] for c in OUT_CASES], ids=[c[0] for c in OUT_CASES])
+def test_spec_tools_bad_out(tmp_path, tool, out, pattern):
+    exe, spec = SPEC_TOOLS[tool]
+    o = out(tmp_path)
+    before = _snapshot(tmp_path)
+    p = subprocess.run([str(exe), str(spec), "-o", str(o), "--no-progress"], capture_output=True, text=True,
+                       timeout=120, cwd=tmp_path)
+    lines = p.stderr.strip().splitlines()
+    assert p.returncode == 2, (p.returncode, p.stdout, p.stderr)
+    assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
+    assert re.search(pattern, lines[0]) and lines[0].startswith(f"{exe.relative_to(TOP)}: "), lines[0]
+    assert p.stdout == ""
+    assert _snapshot(tmp_path) == before

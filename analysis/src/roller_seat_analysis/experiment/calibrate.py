@@ -461,20 +461,11 @@ def main(argv=None) -> int:
                             formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("spec", help="calibration spec (TOML), e.g. plant_sim/calibration/calibrate.toml")
     cli_options.add_shared(ap, out_help="output folder (calibration.{json,md,png}, chosen.toml, sweep/)")
-    a = ap.parse_args(argv)
-    if a.workers is not None and a.workers < 1:
-        return ap.fail(cli_options.shared_problem(a, need_plant=False))
-    try:
-        cal = load_calibration_spec(a.spec)
-    except SpecError as e:
-        return ap.fail(e)
-    problem = cli_options.shared_problem(a)
-    if problem:
-        return ap.fail(problem)
+    a, cal, status = cli_options.parse_checked(ap, argv, load_calibration_spec)
+    if status is not None:
+        return status
     plant = cli_options.plant_of(a)
     out = Path(a.out)
-    if out.exists() and not out.is_dir():
-        return ap.fail(f"-o {out}: exists and is not a folder")
     from roller_seat_analysis.experiment.sweep import dask_client, run_sweep
     points, rows = grid_points(cal), []
     spacing = initial_spacing(cal)

@@ -2,13 +2,15 @@
 
 ``tools/sweep``, ``tools/optimize``, ``plant_sim/calibrate``, ``tools/experiment`` and ``plant_sim/run_sensitivity``
 take ``-o/--out``, ``--workers``, ``--scheduler``, ``--plant`` and ``--no-progress`` where they apply;
-:func:`add_shared` adds them, :func:`shared_problem` checks them.
+:func:`add_shared` adds them, :func:`shared_problem` checks them, and :func:`parse_checked` parses a spec tool's
+command line (spec, output folder, shared options) with one line and exit status 2 for the first bad input.
 """
 from __future__ import annotations
 
 import argparse
 import os
 import sys
+from pathlib import Path
 
 from roller_seat_analysis.experiment import paths
 
@@ -83,3 +85,42 @@ def shared_problem(args, need_plant: bool = True) -> str | None:
             return (f"plant binary {plant} not found or not executable (build it: cmake --build --preset release "
                     f"--target roller_plant, or pass --plant PATH)")
     return None
+
+
+def out_problem(out: str) -> str | None:
+    """Why ``-o`` cannot be the output folder (exists as a non-folder, a file on its path, empty), or None."""
+    if not out:
+        return "-o '': not a folder name"
+    p = Path(out)
+    for q in [p, *p.parents]:
+        if q.exists() or q.is_symlink():
+            if not q.is_dir():
+                return f"-o {out}: {'is' if q == p else f'{q} is'} not a folder"
+            return None
+    return None
+
+
+def parse_checked(ap: Parser, argv, load):
+    """Parse ``argv`` of a spec tool and check its input in the order a user fixes it.
+
+    ``--workers`` first, then the spec (``load(path)``; its ``SpecError`` is the one-line message), then the
+    output folder (:func:`out_problem`) and the plant (:func:`shared_problem`).
+
+    Returns
+    -------
+    tuple
+        ``(args, spec, None)``, or ``(args, None, 2)`` after printing the problem (exit status of bad input).
+    """
+    from roller_seat_analysis.experiment.spec import SpecError
+
+    a = ap.parse_args(argv)
+    if a.workers is not None and a.workers < 1:
+        return a, None, ap.fail(shared_problem(a, need_plant=False))
+    try:
+        spec = load(a.spec)
+    except SpecError as e:
+        return a, None, ap.fail(e)
+    problem = out_problem(a.out) or shared_problem(a)
+    if problem:
+        return a, None, ap.fail(problem)
+    return a, spec, None

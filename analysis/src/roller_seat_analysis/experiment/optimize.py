@@ -477,17 +477,18 @@ def main(argv=None) -> int:
     ap = cli_options.Parser(prog="tools/optimize", description=__doc__.split("\n\n")[0])
     ap.add_argument("spec", help="optimiser spec (TOML); format in analysis/src/roller_seat_analysis/experiment/optimize.py")
     cli_options.add_shared(ap, out_help="output folder (best.fcl, tables/, report.md, history.csv)")
-    a = ap.parse_args(argv)
-    try:
-        cfg = load_opt_spec(a.spec)
-        fcl.read_rules(Path(cfg["fcl"]).read_text())
-    except SpecError as e:
-        return ap.fail(e)
-    except (OSError, fcl.FclError) as e:
-        return ap.fail(f"{cfg['fcl']}: {e}")
-    problem = cli_options.shared_problem(a)
-    if problem:
-        return ap.fail(problem)
+
+    def load(path):
+        cfg = load_opt_spec(path)
+        try:
+            fcl.read_rules(Path(cfg["fcl"]).read_text())
+        except (OSError, fcl.FclError) as e:
+            raise SpecError(f"{cfg['fcl']}: {e}") from None
+        return cfg
+
+    a, cfg, status = cli_options.parse_checked(ap, argv, load)
+    if status is not None:
+        return status
     plant = cli_options.plant_of(a)
     r = optimize(cfg, a.out, workers=a.workers, scheduler=a.scheduler, plant=plant, progress=not a.no_progress)
     print(f"tools/optimize: mean a_w {r['before_mean_a_w_mps2']:.4f} -> {r['after_mean_a_w_mps2']:.4f} m/s^2; "

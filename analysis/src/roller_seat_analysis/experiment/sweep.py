@@ -27,7 +27,7 @@ from pathlib import Path
 
 from roller_seat_analysis.experiment import cli_options, paths, runner
 from roller_seat_analysis.metrics import METRICS
-from roller_seat_analysis.experiment.spec import Spec, SpecError, load_spec
+from roller_seat_analysis.experiment.spec import Spec, load_spec
 
 FIRST_COLS = ["id", "label", "status", "seat", "controller", "transport", "duration", "seed", "speed",
               "driver_mass", "road", "drum_freq", "config"]
@@ -265,19 +265,6 @@ def run_sweep(spec: Spec, out_dir, client=None, scheduler: str | None = None, wo
     return rows
 
 
-def _out_problem(out: str) -> str | None:
-    """Why ``-o`` cannot be the output folder (exists as a non-folder, a file on its path, empty), or None."""
-    if not out:
-        return "-o '': not a folder name"
-    p = Path(out)
-    for q in [p, *p.parents]:
-        if q.exists() or q.is_symlink():
-            if not q.is_dir():
-                return f"-o {out}: {'is' if q == p else f'{q} is'} not a folder"
-            return None
-    return None
-
-
 def main(argv=None) -> int:
     ap = cli_options.Parser(prog="tools/sweep", description=__doc__.split("\n\n")[0],
                  epilog="exit codes: 0 all runs ok or some failed (listed on stderr), 1 every run failed, "
@@ -285,16 +272,9 @@ def main(argv=None) -> int:
                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("spec", help="sweep spec (TOML), format in analysis/src/roller_seat_analysis/experiment/spec.py")
     cli_options.add_shared(ap, out_help="output folder (results.csv/.parquet, runs.jsonl)")
-    a = ap.parse_args(argv)
-    if a.workers is not None and a.workers < 1:
-        return ap.fail(cli_options.shared_problem(a, need_plant=False))
-    try:
-        spec = load_spec(a.spec)
-    except SpecError as e:
-        return ap.fail(e)
-    problem = _out_problem(a.out) or cli_options.shared_problem(a)
-    if problem:
-        return ap.fail(problem)
+    a, spec, status = cli_options.parse_checked(ap, argv, load_spec)
+    if status is not None:
+        return status
     plant = cli_options.plant_of(a)
     rows = run_sweep(spec, a.out, scheduler=a.scheduler, workers=a.workers, plant=plant,
                      progress=not a.no_progress)
