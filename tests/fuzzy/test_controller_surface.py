@@ -37,8 +37,25 @@ def test_surface_small(tmp_path: Path):
     assert float(centre["c_semi_Nspm"]) == 200.0 and abs(float(centre["c_semi_ref_Nspm"]) - 200.0) < 1e-6
 
 
-def test_bad_arguments_exit_2(tmp_path: Path):
-    p = subprocess.run([sys.executable, str(TOP / "tools" / "controller_surface"), "--grid", "1",
-                        "--out-dir", str(tmp_path)], capture_output=True, text=True, timeout=60)
-    assert p.returncode == 2 and "--grid" in p.stderr
-    assert not any(tmp_path.iterdir())
+@pytest.mark.parametrize("args,needle", [
+    (["--grid", "1"], "--grid must be in 2..2001, got 1"),
+    (["--random", "-1"], "--random must be in 0..10000000, got -1"),
+    (["--grid", "x"], "argument --grid: invalid int value"),
+    (["-o", "{file}"], "afile: is not a folder"),
+    (["--out-dir", "{file}/sub"], "afile is not a folder"),
+    (["-o", ""], "-o '': not a folder name"),
+    (["--eval", "{tmp}/nope"], "nope: not an executable file"),
+])
+def test_bad_arguments_exit_2(tmp_path: Path, args, needle):
+    """One line naming the option and its allowed range or problem, exit 2, nothing created or changed."""
+    (tmp_path / "afile").write_text("user's file\n")
+    argv = [a.format(file=tmp_path / "afile", tmp=tmp_path) for a in args]
+    if "-o" not in args and "--out-dir" not in args:
+        argv += ["-o", str(tmp_path / "out")]
+    p = subprocess.run([sys.executable, str(TOP / "tools" / "controller_surface"), *argv], capture_output=True,
+                       text=True, timeout=60)
+    lines = p.stderr.strip().splitlines()
+    assert p.returncode == 2 and len(lines) == 1 and needle in lines[0], (p.returncode, p.stderr)
+    assert lines[0].startswith("tools/controller_surface: ") and p.stdout == ""
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["afile"]
+    assert (tmp_path / "afile").read_text() == "user's file\n"

@@ -29,7 +29,7 @@ class Parser(argparse.ArgumentParser):
 
 
 def add_shared(ap: argparse.ArgumentParser, *, out_help: str = "output folder", out_default: str | None = None,
-               workers: bool = True, workers_aliases: tuple = (), workers_default: int | None = None,
+               out_aliases: tuple = (), workers: bool = True, workers_aliases: tuple = (), workers_default: int | None = None,
                scheduler: bool = True, plant: bool = True, progress: bool = True) -> None:
     """Add the shared options to ``ap``.
 
@@ -40,6 +40,8 @@ def add_shared(ap: argparse.ArgumentParser, *, out_help: str = "output folder", 
         Help text of ``-o/--out`` (what the folder receives).
     out_default : str, optional
         Default folder; without one ``-o`` is required.
+    out_aliases : tuple of str
+        Other spellings of ``-o/--out`` the tool keeps (e.g. ``--out-dir``).
     workers, scheduler, plant, progress : bool
         Whether the tool has ``--workers N``, ``--scheduler tcp://HOST:PORT``, ``--plant PATH``, ``--no-progress``.
     workers_aliases : tuple of str
@@ -47,7 +49,8 @@ def add_shared(ap: argparse.ArgumentParser, *, out_help: str = "output folder", 
     workers_default : int, optional
         Default number of parallel runs (None: the CPU count).
     """
-    ap.add_argument("-o", "--out", required=out_default is None, default=out_default, metavar="DIR",
+    ap.add_argument("-o", "--out", *out_aliases, dest="out", required=out_default is None, default=out_default,
+                    metavar="DIR",
                     help=out_help + ("" if out_default is None else f" (default {out_default})"))
     if scheduler:
         ap.add_argument("--scheduler", metavar="tcp://HOST:PORT",

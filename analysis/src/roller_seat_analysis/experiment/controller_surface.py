@@ -2,7 +2,7 @@
 
 Usage
 -----
-    tools/controller_surface [--grid N] [--random N] [--seed S] [--out-dir DIR] [--eval PATH]
+    tools/controller_surface [--grid N] [--random N] [--seed S] [-o DIR] [--eval PATH]
 
 Uses ``seat_fuzzy_eval`` (default ``<build>/bin/seat_fuzzy_eval`` of :func:`paths.build_dir`, built with the
 release preset if missing) to evaluate the firmware and the double-precision exact reference over an N x N
@@ -18,7 +18,6 @@ Every file is written to a temporary name and renamed, so a failed run never lea
 """
 from __future__ import annotations
 
-import argparse
 import io
 import json
 import os
@@ -30,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from roller_seat_analysis import fcl as fcl_lib
-from roller_seat_analysis.experiment import paths
+from roller_seat_analysis.experiment import cli_options, paths
 
 TOP = paths.ROOT
 
@@ -130,19 +129,27 @@ def plot(path: Path, grid: np.ndarray, ref: np.ndarray, n: int) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="controller_surface", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--grid", type=int, default=401, help="grid points per axis (default %(default)s)")
-    ap.add_argument("--random", type=int, default=100_000, help="seeded random points (default %(default)s)")
-    ap.add_argument("--seed", type=int, default=20261214)
-    ap.add_argument("--out-dir", type=Path, default=TOP / "out" / "controller")
-    ap.add_argument("--eval", type=Path, default=None, help="seat_fuzzy_eval binary to use")
+    ap = cli_options.Parser(prog="tools/controller_surface", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--grid", type=int, default=401, help="grid points per axis, 2..2001 (default %(default)s)")
+    ap.add_argument("--random", type=int, default=100_000,
+                    help="seeded random points, 0..10000000 (default %(default)s)")
+    ap.add_argument("--seed", type=int, default=20261214, help="seed of the random points (default %(default)s)")
+    cli_options.add_shared(ap, out_help="output folder (surface.csv, surface.png, accuracy.json, accuracy.md)",
+                           out_default=str(TOP / "out" / "controller"), out_aliases=("--out-dir",),
+                           workers=False, scheduler=False, plant=False, progress=False)
+    ap.add_argument("--eval", type=Path, default=None,
+                    help="seat_fuzzy_eval binary to use (default: the build's; built when missing)")
     a = ap.parse_args(argv)
     if not 2 <= a.grid <= 2001:
-        print(f"controller_surface: --grid must be in 2..2001, got {a.grid}", file=sys.stderr)
-        return 2
+        return ap.fail(f"--grid must be in 2..2001, got {a.grid}")
     if not 0 <= a.random <= 10_000_000:
-        print(f"controller_surface: --random must be in 0..10000000, got {a.random}", file=sys.stderr)
-        return 2
+        return ap.fail(f"--random must be in 0..10000000, got {a.random}")
+    problem = cli_options.out_problem(a.out)
+    if problem:
+        return ap.fail(problem)
+    if a.eval is not None and not (a.eval.is_file() and os.access(a.eval, os.X_OK)):
+        return ap.fail(f"--eval {a.eval}: not an executable file")
+    a.out = Path(a.out)
     exe = find_eval(a.eval)
     fw = run_grid(exe, a.grid, False)
     ref = run_grid(exe, a.grid, True)
@@ -166,7 +173,7 @@ def main(argv: list[str] | None = None) -> int:
         q = np.column_stack([np.round(pts[:, 0] * 1e6) / 1e6, np.round(pts[:, 1] * 1e5) / 1e5])
         summary["random"] = {"seed": a.seed, **stats(fw_r - run_points(exe, q, True))}
         summary["random_with_input_quantisation"] = {"seed": a.seed, **stats(fw_r - run_points(exe, pts, True))}
-    out = a.out_dir
+    out = a.out
 
     def w_csv(p: Path) -> None:
         with open(p, "w") as fh:
