@@ -142,3 +142,30 @@ def test_spec_tools_bad_out(tmp_path, tool, out, pattern):
     assert re.search(pattern, lines[0]) and lines[0].startswith(f"{exe.relative_to(TOP)}: "), lines[0]
     assert p.stdout == ""
     assert _snapshot(tmp_path) == before
+
+
+# ./tools/experiment (the main job) checks its options before it builds, runs or writes anything
+EXPERIMENT_CASES = [
+    ("unknown-option", lambda d: ["--bogus"], r"unrecognized arguments: --bogus"),
+    ("out-is-file", lambda d: ["-o", _file(d)], r"-o .*afile: is not a folder$"),
+    ("out-below-file", lambda d: ["-o", _file(d) / "sub"], r"afile is not a folder$"),
+    ("duration-negative", lambda d: ["--duration", "-1"], r"--duration must be in 1\.\.36000 s, got -1$"),
+    ("duration-nan", lambda d: ["--duration", "nan"], r"--duration must be in 1\.\.36000 s, got nan$"),
+    ("seed-negative", lambda d: ["--seed", "-3"], r"--seed must be an integer 0 <= seed < 2\^63, got -3$"),
+    ("workers-zero", lambda d: ["--workers", "0"], r"--workers must be >= 1$"),
+    ("bus-unknown", lambda d: ["--bus", "can"], r"argument --bus: invalid choice: 'can'"),
+]
+
+
+@pytest.mark.parametrize("setup,pattern", [c[1:] for c in EXPERIMENT_CASES], ids=[c[0] for c in EXPERIMENT_CASES])
+def test_experiment_bad_options(tmp_path, setup, pattern):
+    argv = [str(a) for a in setup(tmp_path)]
+    if "-o" not in argv:
+        argv += ["-o", str(tmp_path / "out")]
+    before = _snapshot(tmp_path)
+    p = subprocess.run([str(TOP / "tools" / "experiment"), *argv], capture_output=True, text=True, timeout=120,
+                       cwd=tmp_path)
+    lines = p.stderr.strip().splitlines()
+    assert p.returncode == 2, (p.returncode, p.stdout[-500:], p.stderr[-500:])
+    assert len(lines) == 1 and lines[0].startswith("tools/experiment: ") and re.search(pattern, lines[0]), p.stderr
+    assert _snapshot(tmp_path) == before

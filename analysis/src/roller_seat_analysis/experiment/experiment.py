@@ -75,6 +75,15 @@ def git_describe() -> str:
         return ""
 
 
+def options_problem(a) -> str | None:
+    """One line naming the first bad experiment option and its allowed range, or None."""
+    if a.duration is not None and not 1.0 <= a.duration <= 36000.0:  # also NaN
+        return f"--duration must be in 1..36000 s, got {a.duration:g}"
+    if not 0 <= a.seed < 2**63:
+        return f"--seed must be an integer 0 <= seed < 2^63, got {a.seed}"
+    return cli_options.out_problem(a.out)
+
+
 def main(argv=None) -> int:
     ap = cli_options.Parser(prog="tools/experiment", description="paper reproduction + sweeps + report")
     cli_options.add_shared(ap, out_help="report folder", out_default=str(paths.ROOT / "out" / "experiment"))
@@ -87,13 +96,16 @@ def main(argv=None) -> int:
     ap.add_argument("--no-recommendation", action="store_true",
                     help="skip the calibrated-profile recommendation (step 3)")
     ap.add_argument("--strict", action="store_true", help="exit 1 when any run failed (default: report them, exit 0)")
+    ap.add_argument("--check", action="store_true",
+                    help="check the options (not the plant: tools/experiment builds it next) and exit: 0 ok, 2 bad")
     a = ap.parse_args(argv)
     t_start = time.perf_counter()
     out = Path(a.out)
-    problem = cli_options.shared_problem(a)
+    problem = options_problem(a) or cli_options.shared_problem(a, need_plant=not a.check)
     if problem:
-        print(f"experiment: {problem}", file=sys.stderr)
-        return 2
+        return ap.fail(problem)
+    if a.check:
+        return 0
     plant = cli_options.plant_of(a)
     duration = a.duration or (20.0 if a.quick else 60.0)
     mode = "fast" if a.fast else a.bus
