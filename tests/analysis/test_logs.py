@@ -458,13 +458,15 @@ def test_npy_bad_inputs(tmp_path):
 
 
 def test_npy_contiguous_copies_and_median_step(tmp_path):
-    """``contiguous=True``: the same values as the memory-mapped views, in contiguous arrays; ``dt_median_s``
-    is numpy's median of the whole record's steps and fs its mean step (the steps are within tolerance)."""
+    """``contiguous=True``: the same values as the memory-mapped views, in contiguous arrays (copies, not
+    views of the file); ``dt_median_s`` is numpy's median of the whole record's steps and fs its mean step
+    (the steps are within tolerance)."""
     t = np.arange(7001) / 1000.0 + np.tile([0.0, 3e-7], 3501)[:7001]   # jittered steps (all within +-1 %)
     p = _plant_npy(tmp_path / "c.npy", t, np.cos(3 * t))
     views, copies = logs.read_plant_csv(p), logs.read_plant_csv(p, contiguous=True)
     for c in PLANT_COLUMNS:
-        assert copies[c].flags.c_contiguous and copies[c].flags.owndata, c
+        assert copies[c].flags.c_contiguous and copies[c].flags.writeable, c
+        assert not np.shares_memory(copies[c], views[c]), c
         assert np.array_equal(views[c], copies[c]), c
     assert copies.dt_median_s == float(np.median(np.diff(t)))
     assert copies.fs_hz == views.fs_hz == 1.0 / float(np.mean(np.diff(t)))

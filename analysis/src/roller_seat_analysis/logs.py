@@ -16,6 +16,7 @@ m/s^2, the columns/channels named by the caller; the result's ``meta["channels"]
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import json
 import math
@@ -207,27 +208,105 @@ def _load_plant_npy(p: Path) -> np.ndarray:
     except (ValueError, OSError, EOFError) as e:
         raise LogError(p, f"not a readable .npy file ({str(e).splitlines()[0] if str(e) else type(e).__name__})") \
             from None
-    if arr.ndim != 1 or arr.dtype.names is None:
-        raise LogError(p, f".npy holds a {arr.ndim}-D array of {arr.dtype}; expected a 1-D structured array "
-                          f"with the fields {','.join(PLANT_COLUMNS)}")
-    missing = [c for c in PLANT_COLUMNS if c not in arr.dtype.names]
-    if missing:
-        raise LogError(p, f"missing field(s) {', '.join(missing)} (required: {','.join(PLANT_COLUMNS)})")
-    bad = [c for c in arr.dtype.names if arr.dtype[c].kind != "f" or arr.dtype[c].itemsize != 8]
-    if bad:
-        raise LogError(p, f"field(s) {', '.join(bad)} are not float64 ({', '.join(str(arr.dtype[c]) for c in bad)})")
+    _check_npy_layout(p, arr.shape, arr.dtype)
     return arr
 
 
-def _validated_npy(p, arr, want, rel_tol, contiguous=False, stats=None):
-    """The columns `want` of a plant .npy array (views, no copy; with `contiguous` contiguous copies,
-    validated on the copies), validated like a CSV (rows 0-based); `stats` as for :func:`_validate_stream`."""
-    missing = [c for c in want if c not in arr.dtype.names]
+def _check_npy_layout(p: Path, shape: tuple, dtype: np.dtype) -> None:
+    """Raise :class:`LogError` unless a .npy array of `shape` and `dtype` is a plant record (1-D, structured,
+    the fields :data:`PLANT_COLUMNS` among its fields, every field float64)."""
+    if len(shape) != 1 or dtype.names is None:
+        raise LogError(p, f".npy holds a {len(shape)}-D array of {dtype}; expected a 1-D structured array "
+                          f"with the fields {','.join(PLANT_COLUMNS)}")
+    missing = [c for c in PLANT_COLUMNS if c not in dtype.names]
     if missing:
-        raise LogError(p, f"no field(s) {', '.join(missing)} (fields: {', '.join(arr.dtype.names)})")
-    chunk = {c: np.ascontiguousarray(arr[c]) if contiguous else arr[c] for c in want}
+        raise LogError(p, f"missing field(s) {', '.join(missing)} (required: {','.join(PLANT_COLUMNS)})")
+    bad = [c for c in dtype.names if dtype[c].kind != "f" or dtype[c].itemsize != 8]
+    if bad:
+        raise LogError(p, f"field(s) {', '.join(bad)} are not float64 ({', '.join(str(dtype[c]) for c in bad)})")
+
+
+#: Bytes of the .npy record read at a time by :func:`_read_npy_columns` (the block stays in the CPU cache
+#: while its columns are copied out).
+_NPY_BLOCK_BYTES = 1 << 18
+
+
+@functools.lru_cache(maxsize=32)
+def _npy_header(version: tuple, raw: bytes) -> tuple:
+    """``(shape, fortran_order, dtype)`` of a .npy header (`raw`: its length field and text), parsed by
+    numpy's own reader once per distinct header: a sweep's records share one header (same duration)."""
+    read = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+    return read(io.BytesIO(raw), max_header_size=len(raw))
+
+
+def _read_npy_columns(p: Path, want: list) -> tuple | None:
+    """The fields `want` of a plant ``.npy`` as the rows of one C-contiguous float64 array ``(len(want), n)``
+    (the same doubles as ``numpy.load``), read block by block without mapping the file, or None when the
+    file is not a plain little-endian float64 record of format 1.0/2.0 (then :func:`_load_plant_npy` reads
+    and judges it).  The layout checks and errors are :func:`_check_npy_layout`'s.  Returns
+    ``(block, dtype)``."""
+    with open(p, "rb", buffering=0) as fh:
+        head = fh.read(len(_NPY_MAGIC) + 6)
+        if len(head) < len(_NPY_MAGIC) + 4 or not head.startswith(_NPY_MAGIC):
+            return None
+        version = (head[6], head[7])
+        if version == (1, 0):
+            hlen, nlen = int.from_bytes(head[8:10], "little"), 2
+        elif version == (2, 0) and len(head) == 12:
+            hlen, nlen = int.from_bytes(head[8:12], "little"), 4
+        else:
+            return None
+        fh.seek(8 + nlen)
+        raw = head[8:8 + nlen] + fh.read(hlen)
+        if len(raw) != nlen + hlen:
+            return None
+        try:
+            shape, _, dtype = _npy_header(version, raw)
+        except ValueError:
+            return None
+        _check_npy_layout(p, shape, dtype)
+        if any(c not in dtype.names for c in want):
+            return None                      # the caller names the missing fields
+        fields = [dtype.fields[c] for c in dtype.names]
+        if (dtype.itemsize % 8 or dtype.hasobject
+                or any(f[0] != np.dtype("<f8") or f[1] % 8 for f in fields)):
+            return None
+        n, width = shape[0], dtype.itemsize // 8
+        if n == 0:
+            return None
+        idx = [dtype.fields[c][1] // 8 for c in want]
+        out = np.empty((len(want), n))
+        rows = max(1, _NPY_BLOCK_BYTES // dtype.itemsize)
+        blk = np.empty((min(rows, n), width))
+        mv = memoryview(blk).cast("B")
+        for i in range(0, n, rows):
+            m = min(rows, n - i)
+            got = fh.readinto(mv[:m * dtype.itemsize])
+            if got != m * dtype.itemsize:
+                size = 8 + nlen + hlen + i * dtype.itemsize + (got or 0)
+                raise LogError(p, f"not a readable .npy file (the file ends at byte {size}; its header's shape "
+                                  f"{shape} needs {8 + nlen + hlen + n * dtype.itemsize})")
+            for r, j in enumerate(idx):
+                out[r, i:i + m] = blk[:m, j]
+    return out, dtype
+
+
+def _validated_npy(p, arr, want, rel_tol, contiguous=False, stats=None, block=None):
+    """The columns `want` of a plant .npy array (views, no copy; with `contiguous` contiguous copies,
+    validated on the copies), validated like a CSV (rows 0-based); `stats` as for :func:`_validate_stream`.
+    `block` (instead of `arr`): the columns already read as the rows of one array (:func:`_read_npy_columns`)."""
+    if block is not None:
+        chunk = dict(zip(want, block))
+        extremes = dict(zip(want, zip(np.min(block, axis=1), np.max(block, axis=1))))  # one pass per call
+    else:
+        missing = [c for c in want if c not in arr.dtype.names]
+        if missing:
+            raise LogError(p, f"no field(s) {', '.join(missing)} (fields: {', '.join(arr.dtype.names)})")
+        chunk = {c: np.ascontiguousarray(arr[c]) if contiguous else arr[c] for c in want}
+        extremes = None
     try:
-        yield from _validate_stream(p, [chunk], want, rel_tol, lambda i: (None, f"row {i}: "), stats=stats)
+        yield from _validate_stream(p, [chunk], want, rel_tol, lambda i: (None, f"row {i}: "), stats=stats,
+                                    extremes=extremes)
     except _TooFew as e:
         raise LogError(p, "no data rows" if e.n == 0 else f"{e.n} data row; at least 2 are needed") from None
 
@@ -316,7 +395,7 @@ class _TooFew(Exception):
         self.n = n
 
 
-def _validate_stream(p, chunks, want, rel_tol, where, acc=None, stats=None):
+def _validate_stream(p, chunks, want, rel_tol, where, acc=None, stats=None, extremes=None):
     """Validate consecutive column chunks: finite values, increasing time, uniform step, bounded acceleration.
 
     ``want[0]`` is the time column (s); `acc` the acceleration columns (default: the names ending in
@@ -324,7 +403,7 @@ def _validate_stream(p, chunks, want, rel_tol, where, acc=None, stats=None):
     ``(line or None, text prefix)`` for the error message.
     Yields ``(fs_hz, chunk)``; raises :class:`_TooFew` when fewer than 2 rows came.  A dict `stats` receives
     ``dt_median_s``, the median time step of the first chunk in s (the robust estimate the nominal step
-    starts from).
+    starts from).  `extremes`: ``column -> (min, max)`` of a single chunk, if already known.
     """
     tkey = want[0]
     acc = [c for c in want if c.endswith("_mps2")] if acc is None else list(acc)
@@ -344,7 +423,8 @@ def _validate_stream(p, chunks, want, rel_tol, where, acc=None, stats=None):
         # One min/max pass per column (no temporaries); NaN propagates through both, so a column passes
         # iff both extremes are finite (and, for accelerations, within the limit). Only a column that
         # fails is searched for its first bad row (the messages name that row).
-        extremes = {c: (np.min(chunk[c]), np.max(chunk[c])) for c in want}
+        if extremes is None or row0:
+            extremes = {c: (np.min(chunk[c]), np.max(chunk[c])) for c in want}
         for c in want:
             lo, hi = extremes[c]
             if math.isfinite(lo) and math.isfinite(hi):
@@ -375,7 +455,7 @@ def _validate_stream(p, chunks, want, rel_tol, where, acc=None, stats=None):
                 t_prev = float(t[-1])
                 row0 += n
                 continue
-            med = float(np.median(dt))         # robust to outliers (they fail the check below) ...
+            med = _median(dt)                  # robust to outliers (they fail the check below) ...
             if stats is not None and row0 == 0:
                 stats["dt_median_s"] = med     # of this first chunk's steps (the whole record if one chunk)
             tol = rel_tol * med
@@ -398,6 +478,35 @@ def _validate_stream(p, chunks, want, rel_tol, where, acc=None, stats=None):
         yield fs, chunk
     if row0 < 2:
         raise _TooFew(row0)
+
+
+def _median(x: np.ndarray) -> float:
+    """``numpy.median`` of a 1-D float array without NaN, bit for bit, by counting passes when the middle
+    order statistic(s) equal one of a few values of a sample (time steps take few distinct values); otherwise
+    numpy's median itself."""
+    n = x.size
+    if n >= 64:
+        k = n // 2                                  # the middle element(s): k (n odd) or k-1 and k (n even)
+        lo = k if n % 2 else k - 1
+        sample = np.sort(x[::max(1, n // 255)])
+        cands = np.unique(sample)                   # sorted distinct values; start at the sample's median
+        j = int(np.searchsorted(cands, sample[sample.size // 2]))
+        for _ in range(4):
+            c = cands[j]
+            # sorted(x)[i] < c iff i < n_lt and <= c iff i < n_le: lo >= n_lt and k < n_le put c at lo..k,
+            # where numpy's median is c (the mean of c and c is c)
+            n_lt = np.count_nonzero(x < c)
+            if n_lt > lo:
+                j -= 1                              # the median is below c
+            elif k >= np.count_nonzero(x <= c):
+                j += 1                              # ... above c
+            elif c != 0:                            # (a zero: numpy's sign of it)
+                return float(c)
+            else:
+                break
+            if not 0 <= j < cands.size:
+                break
+    return float(np.median(x))
 
 
 class PlantLog(dict):
@@ -440,15 +549,26 @@ def read_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL, contiguous: 
         ``dt_median_s`` (median time step of the whole record in s from a ``.npy``, else None).  From a
         ``.npy`` the arrays are read-only views of the memory-mapped file (no copy) unless `contiguous`.
     """
+    return _read_plant(path, columns, rel_tol, contiguous)
+
+
+def _read_plant(path, columns=None, rel_tol: float = DT_REL_TOL, contiguous: bool = False,
+                with_meta: bool = True) -> PlantLog:
+    """:func:`read_plant_csv`; without `with_meta` the log's ``meta`` is ``{}`` (side file and comment lines
+    unread: for callers that use only the columns)."""
     p = _open_check(path)
     if _is_npy(p):
         stats: dict = {}
-        arr = _load_plant_npy(p)
         want = list(dict.fromkeys(["t_s", *(columns or PLANT_COLUMNS)]))
-        (fs, chunk), = list(_validated_npy(p, arr, want, rel_tol, contiguous, stats))
+        read = _read_npy_columns(p, want) if contiguous else None
+        if read is not None:
+            (fs, chunk), = list(_validated_npy(p, None, want, rel_tol, stats=stats, block=read[0]))
+        else:
+            arr = _load_plant_npy(p)
+            (fs, chunk), = list(_validated_npy(p, arr, want, rel_tol, contiguous, stats))
         out = PlantLog(chunk)
         out.fs_hz, out.path, out.dt_median_s = fs, str(path), stats.get("dt_median_s")
-        out.meta = read_meta(path)
+        out.meta = read_meta(path) if with_meta else {}
         return out
     parts = defaultdict(list)
     fs = math.nan
@@ -457,10 +577,11 @@ def read_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL, contiguous: 
             parts[c].append(v)
     out = PlantLog({c: np.concatenate(v) for c, v in parts.items()})
     out.fs_hz, out.path, out.dt_median_s = fs, str(path), None
-    out.meta = read_meta(path)
-    _, _, comments = plant_csv_header(path)
-    if comments:
-        out.meta.setdefault("comments", comments)
+    out.meta = read_meta(path) if with_meta else {}
+    if with_meta:
+        _, _, comments = plant_csv_header(path)
+        if comments:
+            out.meta.setdefault("comments", comments)
     return out
 
 

@@ -48,9 +48,9 @@ def column(data, name: str) -> np.ndarray:
 
 def _read(csv_path) -> tuple:
     """``(columns, median time step in s or None)`` of a plant record: see :func:`read_columns`."""
-    # only the columns the metrics use are read and checked; contiguous copies: the .npy record's columns
-    # are strided views of its rows, on which the checks and metrics take 4x longer than the copy costs
-    data = logs.read_plant_csv(str(csv_path), columns=COLS, contiguous=True)
+    # only the columns the metrics use are read and checked, as contiguous float64 arrays (from a .npy the
+    # rows of one array, which the metrics filter together); its side file is the runner's business
+    data = logs._read_plant(str(csv_path), columns=COLS, contiguous=True, with_meta=False)
     return {c: np.ascontiguousarray(column(data, c)) for c in COLS}, getattr(data, "dt_median_s", None)
 
 
@@ -63,6 +63,24 @@ def read_columns(csv_path) -> dict:
 def sample_rate_hz(t_s: np.ndarray) -> float:
     """Sample rate from the time column in s (1 / median step), Hz."""
     return float(1.0 / np.median(np.diff(t_s)))
+
+
+def _percentile(a: np.ndarray, q: float) -> float:
+    """``numpy.percentile(a, q)`` (method ``"linear"``) of a 1-D float64 array, bit for bit, from one
+    single-rank partition: the rank above comes from the minimum of the upper part (numpy partitions at
+    both ranks, which can cost several times as much).  Same unit as `a`; NaN if `a` holds a NaN."""
+    n = a.size
+    v = (n - 1) * (q / 100.0)                  # numpy's virtual index of the linear method (H&F 7)
+    if not (n and 0.0 <= v < n - 1):
+        return float(np.percentile(a, q))      # empty input, q = 100, or q out of range: numpy decides
+    i = int(v)                                 # floor (v >= 0)
+    part = np.partition(a, i)
+    lo, hi = float(part[i]), float(np.min(part[i + 1:]))
+    if lo == 0.0 or hi == 0.0:
+        return float(np.percentile(a, q))      # which zero (+0 or -0) numpy's partition puts there
+    g = v - i
+    diff = hi - lo                             # numpy's _lerp
+    return hi - diff * (1.0 - g) if g >= 0.5 else lo + diff * g
 
 
 def plant_metrics(cols: dict, fs_hz: float | None = None, skip_s: float = 0.0,
@@ -105,8 +123,8 @@ def plant_metrics(cols: dict, fs_hz: float | None = None, skip_s: float = 0.0,
         "defl_max_abs_m": float(np.max(defl_abs)),
         "defl_p2p_m": float(np.max(defl) - np.min(defl)),
         "c_semi_mean_Nspm": float(np.mean(column(cols, "c_semi_Nspm")[keep])),
-        "defl_p95_abs_m": float(np.percentile(defl_abs, 95)),
-        "rate_p95_abs_mps": float(np.percentile(np.abs(column(cols, "seat_rate_mps")[keep]), 95)),
+        "defl_p95_abs_m": _percentile(defl_abs, 95),
+        "rate_p95_abs_mps": _percentile(np.abs(column(cols, "seat_rate_mps")[keep]), 95),
     })
     return out
 
