@@ -71,7 +71,9 @@ def _welch(x: np.ndarray, fs_hz: float, nperseg: int):
     d = _detrend_constant(segs)
     d *= sft.win
     spec = sp_fft.rfft(d, n=sft.mfft, axis=-1)                   # (segment, frequency)
-    pxx = np.ascontiguousarray((spec.real ** 2 + spec.imag ** 2).T)   # (frequency, segment), as scipy's
+    pxx = np.empty((spec.shape[1], k))                           # (frequency, segment), as scipy's
+    sq = np.square(spec.imag)
+    np.add(np.square(spec.real), sq, out=pxx.T)                  # re^2 + im^2, element by element
     pxx[1:-1 if sft.mfft % 2 == 0 else None] *= 2
     pxx = pxx.mean(axis=-1) if k > 1 else pxx[:, 0].copy()
     return sft.f, pxx

@@ -6,7 +6,9 @@ the last lines of stderr), so one bad point does not stop a sweep.
 from __future__ import annotations
 
 import json
+import locale
 import os
+import select
 import shutil
 import subprocess
 import tempfile
@@ -72,6 +74,53 @@ def _tail(text: str, n: int = 6) -> str:
     return " | ".join(lines[-n:])[-800:]
 
 
+def _run(cmd: list, out_f, err_f, timeout_s: float) -> int:
+    """Run `cmd` (stdin from /dev/null, stdout and stderr into the files `out_f`, `err_f`) and return its exit
+    status as ``subprocess`` gives it; kill it and raise ``subprocess.TimeoutExpired`` after `timeout_s`
+    seconds.  The wait is one ``poll`` of a pidfd (woken by the exit), not ``Popen.wait``'s sleep loop."""
+    proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=out_f, stderr=err_f)   # the inherited environment
+    try:
+        try:
+            fd = os.pidfd_open(proc.pid)
+        except (AttributeError, OSError):           # no pidfd (old kernel): subprocess's own wait
+            return proc.wait(timeout=timeout_s)
+        try:
+            poller = select.poll()
+            poller.register(fd, select.POLLIN)
+            if not poller.poll(max(0, int(timeout_s * 1000))):
+                raise subprocess.TimeoutExpired(cmd, timeout_s)
+        finally:
+            os.close(fd)
+        return proc.wait()
+    except BaseException:
+        proc.kill()
+        proc.wait()
+        raise
+
+
+def _remove(work: Path) -> None:
+    """Remove a run's temporary folder (its files are flat: the record, meta data, logs)."""
+    try:
+        with os.scandir(work) as it:
+            for e in it:
+                os.unlink(e.path)
+        os.rmdir(work)
+    except OSError:                                 # a sub-folder (tools/sil) or a vanished file
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def _bytes(f) -> bytes:
+    """Everything written to the file `f` so far."""
+    f.seek(0)
+    return f.read()
+
+
+def _text(f) -> str:
+    """The file `f` decoded as ``subprocess.run(..., text=True)`` decodes a child's output (locale encoding,
+    universal newlines)."""
+    return _bytes(f).decode(locale.getpreferredencoding(False)).replace("\r\n", "\n").replace("\r", "\n")
+
+
 def execute(run: Run, run_id: str, plant: str | None = None, sil: str | None = None,
             keep_dir: str | None = None, skip_s: float = 0.0, timeout_s: float | None = None) -> dict:
     """Run the simulation of ``run`` and return its result row (params, status, error, metrics).
@@ -115,16 +164,21 @@ def execute(run: Run, run_id: str, plant: str | None = None, sil: str | None = N
     if timeout_s is None:
         timeout_s = 60.0 + 20.0 * float(p.get("duration", 60.0))
     t0 = time.perf_counter()
-    try:
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s,
-                              stdin=subprocess.DEVNULL, env=dict(os.environ))
-        rc, err = proc.returncode, (proc.stderr or "") + (proc.stdout or "")
-        if keep_dir:
-            (work / "run.log").write_text("$ " + " ".join(cmd) + "\n" + proc.stdout + proc.stderr)
-    except subprocess.TimeoutExpired as e:
-        rc, err = -1, f"timeout after {timeout_s:.0f} s: {(e.stderr or b'')!r}"
-    except OSError as e:
-        rc, err = -1, f"cannot start {cmd[0]}: {e.strerror}"
+    # the child's output goes to two unnamed files, read only when a row or run.log needs it: no pipes for
+    # this thread to poll while the plant runs, nothing decoded for a quiet successful run
+    with tempfile.TemporaryFile(dir=work) as out_f, tempfile.TemporaryFile(dir=work) as err_f:
+        try:
+            rc = _run(cmd, out_f, err_f, timeout_s)
+            err = ""
+            if rc != 0 or keep_dir or not csv.exists():
+                out, err_text = _text(out_f), _text(err_f)
+                err = err_text + out
+                if keep_dir:
+                    (work / "run.log").write_text("$ " + " ".join(cmd) + "\n" + out + err_text)
+        except subprocess.TimeoutExpired:
+            rc, err = -1, f"timeout after {timeout_s:.0f} s: {(_bytes(err_f) or b'')!r}"
+        except OSError as e:
+            rc, err = -1, f"cannot start {cmd[0]}: {e.strerror}"
     row["wall_s"] = round(time.perf_counter() - t0, 3)
     row["exit_code"] = rc
     try:
@@ -164,4 +218,4 @@ def execute(run: Run, run_id: str, plant: str | None = None, sil: str | None = N
         return row
     finally:
         if not keep_dir:
-            shutil.rmtree(work, ignore_errors=True)
+            _remove(work)
