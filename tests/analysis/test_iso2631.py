@@ -245,3 +245,20 @@ def test_a_w_only_accumulator_same_a_w():
         assert np.array_equal(full.feed(part), lean.feed(part))
     assert lean.a_w == full.a_w and lean.a_w == pytest.approx(I.a_w(x, 1000.0), rel=1e-12)
     assert all(math.isnan(v) for v in (lean.vdv, lean.mtvv, lean.peak, lean.rms, lean.crest_factor))
+
+
+@pytest.mark.parametrize("n,tau_s", [(60001, 1.0), (1000, 1.0), (1001, 1.0), (5000, 0.001), (3000, 0.25)])
+def test_mtvv_first_chunk_is_the_zero_tail_running_sum(n, tau_s):
+    """MTVV of a first chunk: the maximum of the 1 s running sums of a_w^2 from one cumulative sum over the
+    zeros before the start and the chunk (the definition, ISO 2631-1 Eq. 6-7), to the last bit; and the
+    next chunk carries the last window's samples."""
+    fs = 1000.0
+    x = np.random.default_rng(n).normal(size=n)
+    st = I.WeightedStats(fs, "Wk", tau_s)
+    aw = st.feed(x)
+    m = int(round(tau_s * fs))
+    ext = np.concatenate([np.zeros(m - 1), aw * aw])
+    cs = np.concatenate([[0.0], np.cumsum(ext)])
+    want = math.sqrt(float(np.max(cs[m:] - cs[:-m])) / m)
+    assert st.mtvv.hex() == want.hex()
+    assert np.array_equal(st._tail, ext[ext.size - (m - 1):])

@@ -498,3 +498,45 @@ def test_npy_bad_values_name_the_first_bad_row(tmp_path, contiguous):
         with pytest.raises(LogError) as ei:
             logs.read_plant_csv(path, contiguous=contiguous)
         assert word in str(ei.value), (path, str(ei.value))
+
+
+@pytest.mark.parametrize("layout", ["v1", "v2", "big_endian", "padded", "reordered"])
+def test_npy_contiguous_read_of_any_layout(tmp_path, layout):
+    """``contiguous=True`` reads the file block by block where its layout allows (little-endian float64 fields,
+    format 1.0/2.0) and through ``numpy.load`` otherwise: the same doubles and the same checks either way."""
+    t = np.arange(9001) / 1000.0
+    seat = np.sin(7 * t)
+    names = list(PLANT_COLUMNS)
+    if layout == "reordered":
+        names = names[::-1] + ["extra"]
+    if layout == "padded":
+        dtype = np.dtype({"names": names, "formats": ["<f8"] * len(names),
+                          "offsets": [16 * i for i in range(len(names))], "itemsize": 16 * len(names)})
+    else:
+        dtype = np.dtype([(c, ">f8" if layout == "big_endian" else "<f8") for c in names])
+    arr = np.zeros(len(t), dtype=dtype)
+    for i, c in enumerate(names):
+        arr[c] = t if c == "t_s" else seat * (i + 1)
+    p = tmp_path / "r.npy"
+    with open(p, "wb") as fh:
+        np.lib.format.write_array(fh, arr, version=(2, 0) if layout == "v2" else (1, 0))
+    want = ["seat_acc_mps2", "cab_floor_acc_mps2", "c_semi_Nspm"]
+    views, copies = logs.read_plant_csv(p, columns=want), logs.read_plant_csv(p, columns=want, contiguous=True)
+    assert set(copies) == {"t_s", *want} and copies.fs_hz == views.fs_hz
+    assert copies.dt_median_s == float(np.median(np.diff(t)))
+    for c in copies:
+        assert copies[c].flags.c_contiguous and np.array_equal(copies[c], arr[c]), c
+    data = p.read_bytes()
+    trunc = tmp_path / "trunc.npy"
+    trunc.write_bytes(data[:-100])
+    assert "not a readable .npy file" in str(_err(trunc, contiguous=True))
+
+
+def test_median_is_numpys_bit_for_bit():
+    """The reader's median of the time steps (counting passes around a sampled guess) is numpy's median to the
+    last bit, signed zeros included, for odd and even counts and any number of distinct values."""
+    rng = np.random.default_rng(11)
+    for n in [1, 2, 3, 63, 64, 65, 100, 257, 1000, 60000, 60001]:
+        for x in (rng.normal(size=n), rng.integers(0, 3, n) * 0.1, np.round(rng.normal(size=n), 1),
+                  np.diff(np.arange(n + 1) * 0.001), np.diff(np.cumsum(np.full(n + 1, 1e-3)))):
+            assert logs._median(x).hex() == float(np.median(x)).hex(), n
