@@ -1,4 +1,4 @@
-"""The ride-metrics function's helpers: numpy's percentile bit for bit, and metrics_from_csv of a .npy record
+"""The ride-metrics function's helpers: numpy's percentile and maximum bit for bit, and metrics_from_csv of a .npy record
 equal to plant_metrics of the columns numpy reads."""
 import numpy as np
 import pytest
@@ -7,16 +7,17 @@ from roller_seat_analysis import metrics
 from roller_seat_analysis.logs import PLANT_COLUMNS
 
 
-def test_percentile_is_numpys_bit_for_bit():
+def test_percentile_and_max_are_numpys_bit_for_bit():
     rng = np.random.default_rng(4)
     for n in [*range(1, 130), 1000, 59999, 60001]:
-        for x in (rng.normal(size=n), np.abs(rng.normal(size=n)), np.round(rng.normal(size=n), 1),
-                  rng.integers(0, 4, n) * 0.1):
+        for x in (np.abs(rng.normal(size=n)), np.abs(np.round(rng.normal(size=n), 1)), rng.integers(0, 4, n) * 0.1,
+                  np.zeros(n), rng.normal(size=n)):
             for q in (0, 5, 33.3, 50, 94.9, 95, 99.99, 100):
-                assert metrics._percentile(x.copy(), q).hex() == float(np.percentile(x, q)).hex(), (n, q)
+                got = metrics._percentile_max(x.copy(), q)
+                assert [v.hex() for v in got] == [float(np.percentile(x, q)).hex(), float(np.max(x)).hex()], (n, q)
     x = rng.normal(size=500)
     x[7] = np.nan
-    assert np.isnan(metrics._percentile(x, 95)) and np.isnan(np.percentile(x, 95))
+    assert all(np.isnan(metrics._percentile_max(x.copy(), 95))) and np.isnan(np.percentile(x, 95))
 
 
 @pytest.mark.parametrize("skip_s", [0.0, 1.5])

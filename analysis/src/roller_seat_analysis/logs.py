@@ -294,10 +294,20 @@ def _read_npy_columns(p: Path, want: list) -> tuple | None:
 def _validated_npy(p, arr, want, rel_tol, contiguous=False, stats=None, block=None):
     """The columns `want` of a plant .npy array (views, no copy; with `contiguous` contiguous copies,
     validated on the copies), validated like a CSV (rows 0-based); `stats` as for :func:`_validate_stream`.
-    `block` (instead of `arr`): the columns already read as the rows of one array (:func:`_read_npy_columns`)."""
+    `block` (instead of `arr`): the columns already read as the rows of one array (:func:`_read_npy_columns`);
+    the acceleration columns (names ending in ``_mps2``, bounded) are its only ones whose extremes are taken."""
     if block is not None:
         chunk = dict(zip(want, block))
-        extremes = dict(zip(want, zip(np.min(block, axis=1), np.max(block, axis=1))))  # one pass per call
+        extremes = {}
+        for c, col in chunk.items():
+            if not c.endswith("_mps2"):
+                # a finite sum means finite values (an inf or NaN makes it inf or NaN): the finiteness check
+                # of a column without a bound in one pass; (sum, sum) stands for its extremes there
+                total = np.sum(col)
+                if math.isfinite(total):
+                    extremes[c] = (total, total)
+                    continue
+            extremes[c] = (np.min(col), np.max(col))
     else:
         missing = [c for c in want if c not in arr.dtype.names]
         if missing:

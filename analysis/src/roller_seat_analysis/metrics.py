@@ -6,6 +6,8 @@ damping figures.  Sweeps, the optimiser, the experiment, the calibration and the
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from roller_seat_analysis import logs
@@ -65,22 +67,27 @@ def sample_rate_hz(t_s: np.ndarray) -> float:
     return float(1.0 / np.median(np.diff(t_s)))
 
 
-def _percentile(a: np.ndarray, q: float) -> float:
-    """``numpy.percentile(a, q)`` (method ``"linear"``) of a 1-D float64 array, bit for bit, from one
-    single-rank partition: the rank above comes from the minimum of the upper part (numpy partitions at
-    both ranks, which can cost several times as much).  Same unit as `a`; NaN if `a` holds a NaN."""
+def _percentile_max(a: np.ndarray, q: float) -> tuple:
+    """``(numpy.percentile(a, q), numpy.max(a))`` (percentile method ``"linear"``) of a 1-D float64 array
+    without negative zeros (a ``numpy.abs`` result), bit for bit, from one single-rank partition of `a` in
+    place (its order is lost): the rank above comes from the minimum of the upper part and the maximum from
+    its maximum (numpy's percentile partitions a copy at both ranks, which can cost several times as much).
+    Same unit as `a`; NaN if `a` holds a NaN."""
     n = a.size
     v = (n - 1) * (q / 100.0)                  # numpy's virtual index of the linear method (H&F 7)
     if not (n and 0.0 <= v < n - 1):
-        return float(np.percentile(a, q))      # empty input, q = 100, or q out of range: numpy decides
+        # empty input, q = 100, or q out of range: numpy decides
+        return float(np.percentile(a, q)), float(np.max(a)) if n else math.nan
     i = int(v)                                 # floor (v >= 0)
-    part = np.partition(a, i)
-    lo, hi = float(part[i]), float(np.min(part[i + 1:]))
-    if lo == 0.0 or hi == 0.0:
-        return float(np.percentile(a, q))      # which zero (+0 or -0) numpy's partition puts there
+    a.partition(i)
+    upper = a[i + 1:]
+    lo, hi = float(a[i]), float(np.min(upper))
+    top = float(np.max(upper))
+    if not top >= lo:                          # a NaN (partitioned to the end)
+        top = math.nan
     g = v - i
     diff = hi - lo                             # numpy's _lerp
-    return hi - diff * (1.0 - g) if g >= 0.5 else lo + diff * g
+    return (hi - diff * (1.0 - g) if g >= 0.5 else lo + diff * g), top
 
 
 def plant_metrics(cols: dict, fs_hz: float | None = None, skip_s: float = 0.0,
@@ -118,13 +125,13 @@ def plant_metrics(cols: dict, fs_hz: float | None = None, skip_s: float = 0.0,
                                    "cab_floor_acc_mps2": column(cols, "cab_floor_acc_mps2")[keep]},
                                   fs, label="plant", resolution_hz=res)
     out = {k: float(getattr(s, k)) for k in SUMMARY_METRICS}
-    defl_abs = np.abs(defl)
+    defl_p95, defl_max = _percentile_max(np.abs(defl), 95)
     out.update({
-        "defl_max_abs_m": float(np.max(defl_abs)),
+        "defl_max_abs_m": defl_max,
         "defl_p2p_m": float(np.max(defl) - np.min(defl)),
         "c_semi_mean_Nspm": float(np.mean(column(cols, "c_semi_Nspm")[keep])),
-        "defl_p95_abs_m": _percentile(defl_abs, 95),
-        "rate_p95_abs_mps": _percentile(np.abs(column(cols, "seat_rate_mps")[keep]), 95),
+        "defl_p95_abs_m": defl_p95,
+        "rate_p95_abs_mps": _percentile_max(np.abs(column(cols, "seat_rate_mps")[keep]), 95)[0],
     })
     return out
 

@@ -8,6 +8,7 @@ Units: input m/s^2, PSD in (m/s^2)^2/Hz = m^2 s^-3 (the paper's Tab. 7 unit).
 from __future__ import annotations
 
 import functools
+import math
 import threading
 
 import numpy as np
@@ -152,7 +153,7 @@ class WelchAccumulator:
         x = np.asarray(x, dtype=float)
         if x.ndim != 1:
             raise ValueError(f"signal must be 1-D, got shape {x.shape}")
-        if not np.all(np.isfinite(x)):
+        if not math.isfinite(np.sum(x)) and not np.all(np.isfinite(x)):   # a finite sum: finite values
             raise ValueError("signal has non-finite values")
         self.n_samples += x.size
         buf = np.concatenate([self._buf, x]) if self._buf.size else x

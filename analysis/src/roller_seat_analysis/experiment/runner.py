@@ -109,6 +109,15 @@ def _remove(work: Path) -> None:
         shutil.rmtree(work, ignore_errors=True)
 
 
+def _scratch_file(work: Path):
+    """An unnamed read/write binary file for a child's output: a memfd (no file system), else a temporary
+    file in `work`."""
+    try:
+        return open(os.memfd_create("seat-run-output", os.MFD_CLOEXEC), "w+b")
+    except (AttributeError, OSError):
+        return tempfile.TemporaryFile(dir=work)
+
+
 def _bytes(f) -> bytes:
     """Everything written to the file `f` so far."""
     f.seek(0)
@@ -164,9 +173,9 @@ def execute(run: Run, run_id: str, plant: str | None = None, sil: str | None = N
     if timeout_s is None:
         timeout_s = 60.0 + 20.0 * float(p.get("duration", 60.0))
     t0 = time.perf_counter()
-    # the child's output goes to two unnamed files, read only when a row or run.log needs it: no pipes for
-    # this thread to poll while the plant runs, nothing decoded for a quiet successful run
-    with tempfile.TemporaryFile(dir=work) as out_f, tempfile.TemporaryFile(dir=work) as err_f:
+    # the child's output goes to two unnamed in-memory files, read only when a row or run.log needs it: no
+    # pipes for this thread to poll while the plant runs, nothing decoded for a quiet successful run
+    with _scratch_file(work) as out_f, _scratch_file(work) as err_f:
         try:
             rc = _run(cmd, out_f, err_f, timeout_s)
             err = ""
