@@ -239,13 +239,14 @@ def _npy_header(version: tuple, raw: bytes) -> tuple:
     return read(io.BytesIO(raw), max_header_size=len(raw))
 
 
-def _read_npy_columns(p: Path, want: list) -> tuple | None:
+def _read_npy_columns(p: Path, want: list, fh=None) -> tuple | None:
     """The fields `want` of a plant ``.npy`` as the rows of one C-contiguous float64 array ``(len(want), n)``
     (the same doubles as ``numpy.load``), read block by block without mapping the file, or None when the
     file is not a plain little-endian float64 record of format 1.0/2.0 (then :func:`_load_plant_npy` reads
     and judges it).  The layout checks and errors are :func:`_check_npy_layout`'s.  Returns
-    ``(block, dtype)``."""
-    with open(p, "rb", buffering=0) as fh:
+    ``(block, dtype)``.  `fh`: the file already open (unbuffered, binary), read from its start."""
+    with (open(p, "rb", buffering=0) if fh is None else fh) as fh:
+        fh.seek(0)
         head = fh.read(len(_NPY_MAGIC) + 6)
         if len(head) < len(_NPY_MAGIC) + 4 or not head.startswith(_NPY_MAGIC):
             return None
@@ -566,11 +567,24 @@ def _read_plant(path, columns=None, rel_tol: float = DT_REL_TOL, contiguous: boo
                 with_meta: bool = True) -> PlantLog:
     """:func:`read_plant_csv`; without `with_meta` the log's ``meta`` is ``{}`` (side file and comment lines
     unread: for callers that use only the columns)."""
-    p = _open_check(path)
-    if _is_npy(p):
+    read = None
+    if contiguous:                   # one open for the format check and the read (the checks if it fails)
+        p = Path(path)
+        try:
+            fh = open(p, "rb", buffering=0)
+        except OSError:
+            p = _open_check(path)
+            raise LogError(p, "not readable") from None
+        with fh:
+            npy = fh.read(len(_NPY_MAGIC)) == _NPY_MAGIC
+            want = list(dict.fromkeys(["t_s", *(columns or PLANT_COLUMNS)]))
+            read = _read_npy_columns(p, want, fh) if npy else None
+    else:
+        p = _open_check(path)
+        npy = _is_npy(p)
+    if npy:
         stats: dict = {}
         want = list(dict.fromkeys(["t_s", *(columns or PLANT_COLUMNS)]))
-        read = _read_npy_columns(p, want) if contiguous else None
         if read is not None:
             (fs, chunk), = list(_validated_npy(p, None, want, rel_tol, stats=stats, block=read[0]))
         else:
