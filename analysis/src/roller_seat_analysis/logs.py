@@ -8,7 +8,8 @@ Plant CSV (contract with the plant, ``plant_sim/``): a header row with at least 
 :data:`PLANT_COLUMNS`, 1 kHz, optional ``#`` comment lines before the header, optional side file
 ``<out>.meta.json``.  Large files are read in chunks with ``pyarrow.csv.open_csv`` (bounded memory).
 Plant ``.npy`` (``roller_plant --out FILE.npy``): a NumPy 1-D structured array with one float64 field per
-CSV column, same names and values; read with ``numpy.load`` memory-mapped, each column a view (no copy).
+CSV column, same names and values; read with ``numpy.load`` memory-mapped, each column a view (no copy), or
+(``contiguous=True``, the metrics) only the requested columns, block by block into one array.
 :func:`read_plant_csv` and :func:`iter_plant_csv` read both, recognised by content (the ``.npy`` magic).
 Field logs (:func:`iter_csv_columns`, :func:`read_field_csv`, :func:`read_mdf`): time in s, accelerations in
 m/s^2, the columns/channels named by the caller; the result's ``meta["channels"]`` says which were used.
@@ -300,15 +301,16 @@ def _validated_npy(p, arr, want, rel_tol, contiguous=False, stats=None, block=No
     if block is not None:
         chunk = dict(zip(want, block))
         extremes = {}
-        for c, col in chunk.items():
-            if not c.endswith("_mps2"):
-                # a finite sum means finite values (an inf or NaN makes it inf or NaN): the finiteness check
-                # of a column without a bound in one pass; (sum, sum) stands for its extremes there
-                total = np.sum(col)
-                if math.isfinite(total):
-                    extremes[c] = (total, total)
-                    continue
-            extremes[c] = (np.min(col), np.max(col))
+        with np.errstate(over="ignore", invalid="ignore"):   # an overflow or inf - inf only fails the test
+            for c, col in chunk.items():
+                if not c.endswith("_mps2"):
+                    # a finite sum means finite values (an inf or NaN makes it inf or NaN): the finiteness
+                    # check of a column without a bound in one pass; (sum, sum) stands for its extremes there
+                    total = np.sum(col)
+                    if math.isfinite(total):
+                        extremes[c] = (total, total)
+                        continue
+                extremes[c] = (np.min(col), np.max(col))
     else:
         missing = [c for c in want if c not in arr.dtype.names]
         if missing:

@@ -153,7 +153,9 @@ class WelchAccumulator:
         x = np.asarray(x, dtype=float)
         if x.ndim != 1:
             raise ValueError(f"signal must be 1-D, got shape {x.shape}")
-        if not math.isfinite(np.sum(x)) and not np.all(np.isfinite(x)):   # a finite sum: finite values
+        with np.errstate(over="ignore", invalid="ignore"):
+            total = np.sum(x)                               # finite: finite values (else the full check)
+        if not math.isfinite(total) and not np.all(np.isfinite(x)):
             raise ValueError("signal has non-finite values")
         self.n_samples += x.size
         buf = np.concatenate([self._buf, x]) if self._buf.size else x
