@@ -6,6 +6,8 @@ damping figures.  Sweeps, the optimiser, the experiment, the calibration and the
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from roller_seat_analysis import logs
@@ -48,9 +50,9 @@ def column(data, name: str) -> np.ndarray:
 
 def _read(csv_path) -> tuple:
     """``(columns, median time step in s or None)`` of a plant record: see :func:`read_columns`."""
-    # only the columns the metrics use are read and checked; contiguous copies: the .npy record's columns
-    # are strided views of its rows, on which the checks and metrics take 4x longer than the copy costs
-    data = logs.read_plant_csv(str(csv_path), columns=COLS, contiguous=True)
+    # only the columns the metrics use are read and checked, as contiguous float64 arrays (from a .npy the
+    # rows of one array); the side file is not read (the runner reads the meta data it records)
+    data = logs._read_plant(str(csv_path), columns=COLS, contiguous=True, with_meta=False)
     return {c: np.ascontiguousarray(column(data, c)) for c in COLS}, getattr(data, "dt_median_s", None)
 
 
@@ -63,6 +65,29 @@ def read_columns(csv_path) -> dict:
 def sample_rate_hz(t_s: np.ndarray) -> float:
     """Sample rate from the time column in s (1 / median step), Hz."""
     return float(1.0 / np.median(np.diff(t_s)))
+
+
+def _percentile_max(a: np.ndarray, q: float) -> tuple:
+    """``(numpy.percentile(a, q), numpy.max(a))`` (percentile method ``"linear"``) of a 1-D float64 array
+    without negative zeros (a ``numpy.abs`` result), bit for bit, from one single-rank partition of `a` in
+    place (its order is lost): the rank above comes from the minimum of the upper part and the maximum from
+    its maximum (numpy's percentile partitions a copy at both ranks, which can cost several times as much).
+    Same unit as `a`; NaN if `a` holds a NaN."""
+    n = a.size
+    v = (n - 1) * (q / 100.0)                  # numpy's virtual index of the linear method (H&F 7)
+    if not (n and 0.0 <= v < n - 1):
+        # empty input, q = 100, or q out of range: numpy decides
+        return float(np.percentile(a, q)), float(np.max(a)) if n else math.nan
+    i = int(v)                                 # floor (v >= 0)
+    a.partition(i)
+    upper = a[i + 1:]
+    lo, hi = float(a[i]), float(np.min(upper))
+    top = float(np.max(upper))
+    if not top >= lo:                          # a NaN (partitioned to the end)
+        top = math.nan
+    g = v - i
+    diff = hi - lo                             # numpy's _lerp
+    return (hi - diff * (1.0 - g) if g >= 0.5 else lo + diff * g), top
 
 
 def plant_metrics(cols: dict, fs_hz: float | None = None, skip_s: float = 0.0,
@@ -100,13 +125,13 @@ def plant_metrics(cols: dict, fs_hz: float | None = None, skip_s: float = 0.0,
                                    "cab_floor_acc_mps2": column(cols, "cab_floor_acc_mps2")[keep]},
                                   fs, label="plant", resolution_hz=res)
     out = {k: float(getattr(s, k)) for k in SUMMARY_METRICS}
-    defl_abs = np.abs(defl)
+    defl_p95, defl_max = _percentile_max(np.abs(defl), 95)
     out.update({
-        "defl_max_abs_m": float(np.max(defl_abs)),
+        "defl_max_abs_m": defl_max,
         "defl_p2p_m": float(np.max(defl) - np.min(defl)),
         "c_semi_mean_Nspm": float(np.mean(column(cols, "c_semi_Nspm")[keep])),
-        "defl_p95_abs_m": float(np.percentile(defl_abs, 95)),
-        "rate_p95_abs_mps": float(np.percentile(np.abs(column(cols, "seat_rate_mps")[keep]), 95)),
+        "defl_p95_abs_m": defl_p95,
+        "rate_p95_abs_mps": _percentile_max(np.abs(column(cols, "seat_rate_mps")[keep]), 95)[0],
     })
     return out
 
