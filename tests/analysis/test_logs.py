@@ -531,12 +531,3 @@ def test_npy_contiguous_read_of_any_layout(tmp_path, layout):
     trunc.write_bytes(data[:-100])
     assert "not a readable .npy file" in str(_err(trunc, contiguous=True))
 
-
-def test_median_is_numpys_bit_for_bit():
-    """The reader's median of the time steps (counting passes around a sampled guess) is numpy's median to the
-    last bit, signed zeros included, for odd and even counts and any number of distinct values."""
-    rng = np.random.default_rng(11)
-    for n in [1, 2, 3, 63, 64, 65, 100, 257, 1000, 60000, 60001]:
-        for x in (rng.normal(size=n), rng.integers(0, 3, n) * 0.1, np.round(rng.normal(size=n), 1),
-                  np.diff(np.arange(n + 1) * 0.001), np.diff(np.cumsum(np.full(n + 1, 1e-3)))):
-            assert logs._median(x).hex() == float(np.median(x)).hex(), n

@@ -468,7 +468,7 @@ def _validate_stream(p, chunks, want, rel_tol, where, acc=None, stats=None, extr
                 t_prev = float(t[-1])
                 row0 += n
                 continue
-            med = _median(dt)                  # robust to outliers (they fail the check below) ...
+            med = float(np.median(dt))         # robust to outliers (they fail the check below) ...
             if stats is not None and row0 == 0:
                 stats["dt_median_s"] = med     # of this first chunk's steps (the whole record if one chunk)
             tol = rel_tol * med
@@ -491,35 +491,6 @@ def _validate_stream(p, chunks, want, rel_tol, where, acc=None, stats=None, extr
         yield fs, chunk
     if row0 < 2:
         raise _TooFew(row0)
-
-
-def _median(x: np.ndarray) -> float:
-    """``numpy.median`` of a 1-D float array without NaN, bit for bit, by counting passes when the middle
-    order statistic(s) equal one of a few values of a sample (time steps take few distinct values); otherwise
-    numpy's median itself."""
-    n = x.size
-    if n >= 64:
-        k = n // 2                                  # the middle element(s): k (n odd) or k-1 and k (n even)
-        lo = k if n % 2 else k - 1
-        sample = np.sort(x[::max(1, n // 255)])
-        cands = np.unique(sample)                   # sorted distinct values; start at the sample's median
-        j = int(np.searchsorted(cands, sample[sample.size // 2]))
-        for _ in range(4):
-            c = cands[j]
-            # sorted(x)[i] < c iff i < n_lt and <= c iff i < n_le: lo >= n_lt and k < n_le put c at lo..k,
-            # where numpy's median is c (the mean of c and c is c)
-            n_lt = np.count_nonzero(x < c)
-            if n_lt > lo:
-                j -= 1                              # the median is below c
-            elif k >= np.count_nonzero(x <= c):
-                j += 1                              # ... above c
-            elif c != 0:                            # (a zero: numpy's sign of it)
-                return float(c)
-            else:
-                break
-            if not 0 <= j < cands.size:
-                break
-    return float(np.median(x))
 
 
 class PlantLog(dict):
