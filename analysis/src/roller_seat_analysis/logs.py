@@ -516,7 +516,8 @@ def read_meta(path) -> dict:
     return meta
 
 
-def read_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL, contiguous: bool = False) -> PlantLog:
+def read_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL, contiguous: bool = False,
+                   with_meta: bool = True) -> PlantLog:
     """Read and validate a whole plant log: the CSV or the ``.npy`` record (``roller_plant --out FILE.npy``).
 
     Parameters
@@ -524,6 +525,9 @@ def read_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL, contiguous: 
     contiguous : bool
         From a ``.npy``: return contiguous copies of the columns (validated on the copies) instead of the
         strided views of its rows, for code that makes several passes over them.
+    with_meta : bool
+        Read the side file / comment lines into ``meta``; False: ``meta`` is ``{}`` (for callers that use only
+        the columns).
 
     Returns
     -------
@@ -533,13 +537,6 @@ def read_plant_csv(path, columns=None, rel_tol: float = DT_REL_TOL, contiguous: 
         ``dt_median_s`` (median time step of the whole record in s from a ``.npy``, else None).  From a
         ``.npy`` the arrays are read-only views of the memory-mapped file (no copy) unless `contiguous`.
     """
-    return _read_plant(path, columns, rel_tol, contiguous)
-
-
-def _read_plant(path, columns=None, rel_tol: float = DT_REL_TOL, contiguous: bool = False,
-                with_meta: bool = True) -> PlantLog:
-    """:func:`read_plant_csv`; without `with_meta` the log's ``meta`` is ``{}`` (side file and comment lines
-    unread: for callers that use only the columns)."""
     read = None
     if contiguous:                   # one open for the format check and the read (the checks if it fails)
         p = Path(path)

@@ -52,7 +52,7 @@ def _read(csv_path) -> tuple:
     """``(columns, median time step in s or None)`` of a plant record: see :func:`read_columns`."""
     # only the columns the metrics use are read and checked, as contiguous float64 arrays (from a .npy the
     # rows of one array); the side file is not read (the runner reads the meta data it records)
-    data = logs._read_plant(str(csv_path), columns=COLS, contiguous=True, with_meta=False)
+    data = logs.read_plant_csv(str(csv_path), columns=COLS, contiguous=True, with_meta=False)
     return {c: np.ascontiguousarray(column(data, c)) for c in COLS}, getattr(data, "dt_median_s", None)
 
 
