@@ -258,7 +258,6 @@ class WeightedStats:
         a = np.asarray(acc_mps2, dtype=float)
         aw = self._filt.process(a) if self._filt is not None else a
         sq = aw * aw
-        first = self.n == 0
         self.n += a.size
         self._s2_w += float(np.sum(sq))
         if self.a_w_only:
@@ -268,20 +267,6 @@ class WeightedStats:
         self._s2_raw += float(np.sum(np.multiply(a, a, out=tmp)))  # not np.dot: BLAS threads cost ms per call on a busy machine
         if a.size:
             self._peak_w = max(self._peak_w, float(np.max(np.abs(aw, out=tmp))))
-            n_win = self._n_win
-            if first and a.size >= n_win:
-                # the first chunk after the zero tail: the running sums below are those of the cumulative sum
-                # c of sq itself (adding the tail's zeros first changes no bit): c[j] for the first window,
-                # then c[j] - c[j - n_win]; no concatenated copy
-                c = np.cumsum(sq)
-                win = np.subtract(c[n_win:], c[:a.size - n_win], out=tmp[:a.size - n_win])
-                top = np.max(c[:n_win])
-                if win.size:
-                    top = np.maximum(top, np.max(win))   # NaN propagates as through one np.max
-                self._max_win = max(self._max_win, float(top))
-                if n_win > 1:
-                    self._tail = sq[a.size - (n_win - 1):].copy()
-                return aw
             ext = np.concatenate([self._tail, sq])
             cs = np.empty(ext.size + 1)
             cs[0] = 0.0

@@ -12,7 +12,6 @@ import math
 import threading
 
 import numpy as np
-from scipy import fft as sp_fft
 from scipy import signal
 
 from roller_seat_analysis.constants import PSD_BAND_HZ
@@ -57,26 +56,18 @@ def _detrend_constant(d: np.ndarray) -> np.ndarray:
 
 
 def _welch(x: np.ndarray, fs_hz: float, nperseg: int):
-    """:func:`_welch_reference` of a 1-D float64 record, computed with the arithmetic of ``scipy.signal.csd``
-    (``ShortTimeFFT.spectrogram`` of the detrended segments, the one-sided doubling, the mean over segments)
-    on all segments at once: each segment's mean and window product, one real FFT of the stacked segments
-    (row by row the same transform), |X|^2 and the mean over segments of the same (frequency, segment)
-    array, so the same bits (tests/analysis/test_spectral.py compares the two).
-
-    Returns ``(f_hz, pxx)``: frequencies in Hz and the PSD in the input's unit squared per Hz."""
+    """:func:`_welch_reference` of a 1-D float64 record, computed as ``scipy.signal.csd`` does it (one
+    ``ShortTimeFFT.spectrogram`` of the detrended segments, the one-sided doubling, the mean over segments)
+    with the transform built once: the same operations on the same values, so the same bits
+    (tests/analysis/test_spectral.py compares the two)."""
     sft = _stft(float(fs_hz), int(nperseg))
-    hop = sft.hop
-    k = (x.shape[-1] - nperseg // 2) // hop                      # whole segments (scipy's p1)
-    segs = np.lib.stride_tricks.as_strided(x, shape=(k, nperseg), strides=(hop * x.strides[-1], x.strides[-1]),
-                                           writeable=False)
-    d = _detrend_constant(segs)
-    d *= sft.win
-    spec = sp_fft.rfft(d, n=sft.mfft, axis=-1)                   # (segment, frequency)
-    pxx = np.empty((spec.shape[1], k))                           # (frequency, segment), as scipy's
-    sq = np.square(spec.imag)
-    np.add(np.square(spec.real), sq, out=pxx.T)                  # re^2 + im^2, element by element
-    pxx[1:-1 if sft.mfft % 2 == 0 else None] *= 2
-    pxx = pxx.mean(axis=-1) if k > 1 else pxx[:, 0].copy()
+    noverlap = nperseg // 2
+    pxx = sft.spectrogram(x, x, detr=_detrend_constant, p0=0, p1=(x.shape[-1] - noverlap) // sft.hop,
+                          k_offset=nperseg // 2, axis=-1)
+    pxx = np.moveaxis(pxx, 0, -1)
+    pxx[..., 1:-1 if sft.mfft % 2 == 0 else None] *= 2
+    pxx = np.moveaxis(pxx, -1, 0)
+    pxx = pxx.mean(axis=-1) if pxx.shape[-1] > 1 else np.reshape(pxx, pxx.shape[:-1])
     return sft.f, pxx
 
 
