@@ -457,7 +457,7 @@ int main(int argc, char **argv) {
     << "\",\n  \"controller\": \"" << (ctrl ? ctrl->name() : std::string("none")) << "\",\n  \"seed\": " << P.sim.seed
     << ",\n  \"status\": \"" << (res.ok ? "ok" : "diverged") << "\",\n  \"divergence\": \"" << json_escape(res.why)
     << "\",\n  \"rows\": " << res.rows << ",\n  \"sample_rate_hz\": 1000,\n  \"step_s\": " << sim->step_s()
-    << ",\n  \"integrator\": \"" << (sim->integrator() == plant::Integrator::Rk4 ? "rk4" : "etdrk4") << "\""
+    << ",\n  \"integrator\": \"" << plant::integrator_name(sim->integrator()) << "\""
     << ",\n  \"wall_s\": " << wall << ",\n  \"config\": " << config_json << ",\n  \"controller_meta\": "
     << (ctrl ? ctrl->meta_json() : std::string("{}")) << ",\n  \"equilibrium\": {\"seat_Z_m\": " << eq.seat_Z_m
     << ", \"cab_mount_defl_m\": [" << eq.cab_mount_defl_m[0] << "," << eq.cab_mount_defl_m[1] << ","

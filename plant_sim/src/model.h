@@ -162,7 +162,7 @@ class Model {
   };
 
   /// State derivative. [E1]
-  /// `load` (ETDRK4, MODEL.md N5): the branch of each drum half in contact is given (true: loading) instead of
+  /// `load` (the ETD integrators, MODEL.md N5): the branch of each drum half in contact is given (true: loading) instead of
   /// being chosen by the complementarity [D3] - the integrator locates the switches as events.
   void deriv(const State &x, const Inputs &in, const SoilPhase ph[2], State *dx, Detail *det = nullptr,
              const bool *load = nullptr) const;

@@ -14,6 +14,16 @@
 #include <toml++/toml.h>
 
 namespace plant {
+
+const char *integrator_name(Integrator i) {
+  switch (i) {
+    case Integrator::Rk4: return "rk4";
+    case Integrator::Etdrk4: return "etdrk4";
+    case Integrator::Etdrk3: return "etdrk3";
+  }
+  return "?";
+}
+
 namespace {
 
 enum class Type { Num, Int, Bool, Str, NumArray, IntArray };
@@ -33,7 +43,7 @@ const std::vector<KeyDef> &schema() {
   static const std::vector<KeyDef> s = {
       {"sim.duration_s", Type::Num, 0.001, 36000.0, "s", false},
       {"sim.step_s", Type::Num, 1e-6, 1e-3, "s", false},
-      {"sim.integrator", Type::Str, 0, 0, "etdrk4|rk4", false},
+      {"sim.integrator", Type::Str, 0, 0, "etdrk3|etdrk4|rk4", false},
       {"sim.speed_mps", Type::Num, 0.1, 10.0, "m/s", false},
       {"sim.seed", Type::Int, 0, 9.0e15, "", false},
       {"sim.gravity_mps2", Type::Num, 0.0, 20.0, "m/s^2", false},
@@ -456,9 +466,13 @@ Params ParamLoader::build() const {
   }
   {
     const std::string m = str("sim.integrator");
-    if (m == "etdrk4") p.sim.integrator = Integrator::Etdrk4;
-    else if (m == "rk4") p.sim.integrator = Integrator::Rk4;
-    else fail(def("sim.integrator"), "= '" + m + "' is not a known integrator");
+    bool known = false;
+    for (Integrator i : {Integrator::Etdrk3, Integrator::Etdrk4, Integrator::Rk4})
+      if (m == integrator_name(i)) {
+        p.sim.integrator = i;
+        known = true;
+      }
+    if (!known) fail(def("sim.integrator"), "= '" + m + "' is not a known integrator");
   }
   p.sim.speed_mps = num("sim.speed_mps");
   p.sim.seed = integer("sim.seed");

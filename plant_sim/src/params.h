@@ -16,13 +16,16 @@ struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Time integrator of the plant (MODEL.md N1, N5): the reference RK4 at sim.step_s, or the exponential RK4
-/// (Cox-Matthews ETDRK4, exact for the stiff massless soil elements) on the 1 ms control grid.
-enum class Integrator { Rk4, Etdrk4 };
+/// Time integrator of the plant (MODEL.md N1, N5): the reference RK4 at sim.step_s, or an exponential RK
+/// (Cox-Matthews ETD3RK, the default, or ETDRK4; exact for the stiff massless soil elements) on the 1 ms
+/// control grid.
+enum class Integrator { Rk4, Etdrk4, Etdrk3 };
+/// The sim.integrator spelling of `i` ("rk4", "etdrk4", "etdrk3").
+const char *integrator_name(Integrator i);
 struct SimParams {
-  double duration_s, step_s, speed_mps, gravity_mps2;  ///< step_s: the RK4 step (rk4 only; etdrk4 steps 1 ms)
+  double duration_s, step_s, speed_mps, gravity_mps2;  ///< step_s: the RK4 step (rk4 only; etdrk3/4 step 1 ms)
   int64_t seed;  ///< road seed (dimensionless)
-  Integrator integrator = Integrator::Etdrk4;  ///< sim.integrator
+  Integrator integrator = Integrator::Etdrk3;  ///< sim.integrator
 };
 struct SeatParams {
   double mass_kg, k_s_Npm, c_s_Nspm, defl_limit_m;

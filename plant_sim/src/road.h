@@ -47,6 +47,17 @@ class Road {
   /// Height of track (0 = left, 1 = right) at time t (t may be in [now - history, advanced time]) and its
   /// slope dq/dt of the grid segment containing t.
   void at(int track, double t_s, double *q_m, double *qdot_mps) const;
+  /// Heights of both tracks at time t (as at(), one index lookup), m.
+  void height2(double t_s, double q_m[2]) const {
+    int64_t i;
+    double fr;
+    size_t s0, s1;
+    locate(t_s, &i, &fr, &s0, &s1);
+    for (int j = 0; j < 2; ++j) {
+      const double q0 = grid_[4 * s0 + static_cast<size_t>(j)], q1 = grid_[4 * s1 + static_cast<size_t>(j)];
+      q_m[j] = q0 + fr * (q1 - q0);  // R4
+    }
+  }
   /// Slopes dq/dt of both tracks' grid segments containing t (as at(), one index lookup), m/s.
   void slope2(double t_s, double qdot_mps[2]) const {
     int64_t i;

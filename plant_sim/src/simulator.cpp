@@ -27,7 +27,7 @@ Simulator::Simulator(const Params &p, Seat seat)
   inv_drum_window_ = drum_window_s_ > 0.0 ? 1.0 / drum_window_s_ : 0.0;
   inv_wheel_window_ = wheel_window_s_ > 0.0 ? 1.0 / wheel_window_s_ : 0.0;
   integrator_ = p.sim.integrator;
-  // [N1] RK4 at sim.step_s; [N5] ETDRK4 on the 1 ms control grid
+  // [N1] RK4 at sim.step_s; [N5] ETD3RK / ETDRK4 on the 1 ms control grid
   n_sub_ = integrator_ == Integrator::Rk4 ? static_cast<int>(std::lround(1e-3 / p.sim.step_s)) : 1;
   h_ = 1e-3 / n_sub_;
   etd_soil_ = p.drum_soil.model == DrumSoilModel::AdamKopf;
@@ -156,41 +156,43 @@ void Simulator::rk4(const State &x0, const State &k1, double t0, double h, int j
   for (int i = 0; i < kNState; ++i) x[i] = x0[i] + h6 * (acc[i] + k[i]);  // x0 + h/6 (k1 + 2k2 + 2k3 + k4)
 }
 
-// ETDRK4 coefficients [N5] for a component with linear part L over a step h: phi_k(z) = sum_m z^m/(m+k)!
-// (Taylor series for |z| < 1, where the closed forms cancel; recurrence phi_k+1 = (phi_k - 1/k!)/z above).
-Simulator::EtdCoef Simulator::etd_coef(double L, double h) {
-  // phi1..3(z) given e^z
-  auto phis = [](double z, double ez, double *p1, double *p2, double *p3) {
-    if (std::fabs(z) < 1.0) {
-      double t1 = 1.0, t2 = 0.5, t3 = 1.0 / 6.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;  // z^m/(m+k)!, m = 0
-      double r[22];  // z/(i + 2): the factors of the three series (each division once)
-      for (int i = 0; i < 22; ++i) r[i] = z / (i + 2);
-      for (int m = 0; m < 20; ++m) {  // remainder < 1/21! relative
-        s1 += t1;
-        s2 += t2;
-        s3 += t3;
-        t1 *= r[m];
-        t2 *= r[m + 1];
-        t3 *= r[m + 2];
-      }
-      *p1 = s1;
-      *p2 = s2;
-      *p3 = s3;
-    } else {
-      *p1 = (ez - 1.0) / z;
-      *p2 = (*p1 - 1.0) / z;
-      *p3 = (*p2 - 0.5) / z;
+// phi1..3(z) and e^z (given in *ez when ez_given) [N5]: phi_k(z) = sum_m z^m/(m+k)!, the Taylor series for
+// |z| < 1, where the closed forms cancel; above, phi1 = (e^z - 1)/z and phi_k+1 = (phi_k - 1/k!)/z.
+void Simulator::phi_functions(double z, double *ez, double *p1, double *p2, double *p3, bool ez_given) {
+  if (!ez_given) *ez = std::exp(z);
+  if (std::fabs(z) < 1.0) {
+    double t1 = 1.0, t2 = 0.5, t3 = 1.0 / 6.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;  // z^m/(m+k)!, m = 0
+    double r[22];  // z/(i + 2): the factors of the three series (each division once)
+    for (int i = 0; i < 22; ++i) r[i] = z / (i + 2);
+    for (int m = 0; m < 20; ++m) {  // remainder < 1/21! relative
+      s1 += t1;
+      s2 += t2;
+      s3 += t3;
+      t1 *= r[m];
+      t2 *= r[m + 1];
+      t3 *= r[m + 2];
     }
-  };
+    *p1 = s1;
+    *p2 = s2;
+    *p3 = s3;
+  } else {
+    *p1 = (*ez - 1.0) / z;
+    *p2 = (*p1 - 1.0) / z;
+    *p3 = (*p2 - 0.5) / z;
+  }
+}
+
+// ETD3RK / ETDRK4 coefficients [N5] for a component with linear part L over a step h (phi_functions()).
+Simulator::EtdCoef Simulator::etd_coef(double L, double h) {
   const double z = L * h;
   EtdCoef c;
-  c.e2 = std::exp(0.5 * z);
-  c.e = c.e2 * c.e2;
   double a1, a2, a3, b1, b2, b3;
-  phis(0.5 * z, c.e2, &a1, &a2, &a3);
-  phis(z, c.e, &b1, &b2, &b3);
+  phi_functions(0.5 * z, &c.e2, &a1, &a2, &a3, false);
+  c.e = c.e2 * c.e2;
+  phi_functions(z, &c.e, &b1, &b2, &b3, true);
   c.q = 0.5 * h * a1;
-  c.f1 = h * (b1 - 3.0 * b2 + 4.0 * b3);  // Cox & Matthews (2002), ETDRK4 weights in phi-function form
+  c.g = h * b1;
+  c.f1 = h * (b1 - 3.0 * b2 + 4.0 * b3);  // Cox & Matthews (2002), ETD3RK/ETDRK4 weights in phi-function form
   c.f2 = h * (b2 - 2.0 * b3);
   c.f3 = h * (4.0 * b3 - b2);
   return c;
@@ -224,24 +226,39 @@ void Simulator::drum_road_accel(double t, bool left_limit, double qdd[2]) const 
   for (int j = 0; j < 2; ++j) qdd[j] = (qd1[j] - qd0[j]) * inv_drum_window_;
 }
 
-// One ETDRK4 step [N5] of width h from (x0, t0), k1 = f(x0, t0) given. The drum-soil states of a half on
+// The loading branch's stiff coordinate of drum half j [N5]: v = k_ps p - k_es u - eps c_es d' (N s/m * m/s = N)
+// at the state x with the road rate of `in`, and N = f_v + lam v (N/s) from the derivative f of that state and
+// the road's d'' (qdd, m/s^2).
+double Simulator::soil_v(const State &x, const Model::Inputs &in, int j) const {
+  const double dd = in.qd_drum_mps[j] - (x[kVel + kZd] + model_.layout().y_soil_m[j] * x[kVel + kThD]);
+  return soil_kps_h_ * x[kSoilP + j] - soil_kes_h_ * x[kSoilU + j] - soil_eps_ces_ * dd;
+}
+double Simulator::soil_nv(const State &f, double v, const double qdd[2], int j) const {
+  const double ddd = qdd[j] - (f[kVel + kZd] + model_.layout().y_soil_m[j] * f[kVel + kThD]);
+  return soil_kps_h_ * f[kSoilP + j] - soil_kes_h_ * f[kSoilU + j] - soil_eps_ces_ * ddd + soil_lam_ * v;
+}
+
+// One exponential RK step [N5] of width h from (x0, t0), k1 = f(x0, t0) given: kOrder = 3, Cox-Matthews ETD3RK
+// (2 new derivatives; Kutta's third-order RK where L = 0: x1 = x0 + h/6 (k1 + 4 ka + kb), ka at x0 + h/2 k1,
+// kb at x0 + h (2 ka - k1)); kOrder = 4, ETDRK4 (3 new; classic RK4 where L = 0). The drum-soil states of a half on
 // its loading branch are advanced in coordinates (v, s) in which the stiff part is linear, diagonal and
 // small: the excess force w = k_ps p - k_es u (= c_es u') obeys w' = -lam w + k_ps d', lam = (k_ps + k_es)/c_es,
 // so its deviation from the quasi-steady value, v = w - eps c_es d' (eps = k_ps/(k_ps + k_es)), obeys
 // v' = -lam v - eps c_es d'' exactly; s = p + u (s' = d'). v is advanced by its exponential (N = f_v + lam v),
-// s and every other state by classic RK4 (the L = 0 limit of the scheme, with the same arithmetic as rk4()).
-// In a hop the surface recovery u' = -kappa u is advanced by its exponential (N = 0), p by RK4; while
-// unloading nothing is stiff (plain RK4). The branch is fixed inside a step: its switches are events.
-void Simulator::etd4(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1) {
+// s and every other state by the scheme's L = 0 limit (for ETDRK4 classic RK4 with the same arithmetic as rk4()).
+// In a hop the surface recovery u' = -kappa u is advanced by its exponential (N = 0), p by the L = 0 limit; while
+// unloading nothing is stiff. The branch is fixed inside a step: its switches are events.
+template <int kOrder>
+void Simulator::etd(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1) {
   const int ns = etd_soil_ ? 2 : 0;
-  int mode[2] = {0, 0};  // 0: unloading (plain RK4), 1: loading (v, s), 2: hop (u exponential)
+  int mode[2] = {0, 0};  // 0: unloading (L = 0), 1: loading (v, s), 2: hop (u exponential)
   EtdCoef c[2] = {};
   for (int j = 0; j < ns; ++j) {
     mode[j] = ph_[j] == SoilPhase::Hop ? 2 : (load_[j] ? 1 : 0);
     if (mode[j]) c[j] = etd_coef_cached(mode[j] == 1, h);
   }
-  const double kps = soil_kps_h_, kes = soil_kes_h_, inv_k = 1.0 / (soil_kps_h_ + soil_kes_h_);
-  const double eps_c = soil_eps_ces_, lam = soil_lam_, kap = soil_kappa_;
+  const double kes = soil_kes_h_, inv_k = 1.0 / (soil_kps_h_ + soil_kes_h_);
+  const double eps_c = soil_eps_ces_, kap = soil_kappa_;
   const double *ys = model_.layout().y_soil_m;
   struct VS {
     double v, s;
@@ -250,15 +267,13 @@ void Simulator::etd4(const State &x0, const State &k1, double t0, double h, int 
   auto fwd = [&](const State &x, const Model::Inputs &in, int j) -> VS {
     const double u = x[kSoilU + j], pl = x[kSoilP + j];
     if (mode[j] != 1) return {u, pl};
-    const double dd = in.qd_drum_mps[j] - (x[kVel + kZd] + ys[j] * x[kVel + kThD]);
-    return {kps * pl - kes * u - eps_c * dd, pl + u};
+    return {soil_v(x, in, j), pl + u};
   };
   auto nfun = [&](const State &f, const VS &y, const double qdd[2], int j) -> VS {
     const double du = f[kSoilU + j], dp = f[kSoilP + j];
     if (mode[j] == 0) return {du, dp};
     if (mode[j] == 2) return {du + kap * y.v, dp};
-    const double ddd = qdd[j] - (f[kVel + kZd] + ys[j] * f[kVel + kThD]);
-    return {kps * dp - kes * du - eps_c * ddd + lam * y.v, dp + du};
+    return {soil_nv(f, y.v, qdd, j), dp + du};
   };
   auto put = [&](const VS &y, const Model::Inputs &in, int j, State *x) {  // needs the velocities of *x
     if (mode[j] == 1) {
@@ -305,6 +320,33 @@ void Simulator::etd4(const State &x0, const State &k1, double t0, double h, int 
   }
   model_.deriv(xt, in, ph_, &k, nullptr, load_);
   for (int j = 0; j < ns; ++j) na[j] = nfun(k, ya[j], qddm, j);
+  if constexpr (kOrder == 3) {
+    // stage b (ETD3RK): y0 + h (2 N(a) - N0); stiff: e^(Lh) y0 + h phi1(Lh) (2 N(a) - N0)
+    inputs_at(t0 + h, je, &in);
+    cache_t_ = t0 + h;  // the next step starts here (inputs do not depend on the state)
+    cache_in_ = in;
+    for (int i = 0; i < kNState; ++i) {
+      acc[i] = k1[i] + 4.0 * k[i];
+      xt[i] = x0[i] + h * (2.0 * k[i] - k1[i]);
+    }
+    for (int j = 0; j < ns; ++j) {
+      yt[j].v = mode[j] ? c[j].e * y0[j].v + c[j].g * (2.0 * na[j].v - n0[j].v) : y0[j].v + h * (2.0 * na[j].v - n0[j].v);
+      yt[j].s = y0[j].s + h * (2.0 * na[j].s - n0[j].s);
+      put(yt[j], in, j, &xt);
+    }
+    model_.deriv(xt, in, ph_, &k, nullptr, load_);
+    State &x = *x1;
+    for (int i = 0; i < kNState; ++i) x[i] = x0[i] + h6 * (acc[i] + k[i]);  // x0 + h/6 (k1 + 4 ka + kb)
+    for (int j = 0; j < ns; ++j) {
+      const VS nb3 = nfun(k, yt[j], qdd1, j);
+      VS y1;
+      y1.v = mode[j] ? c[j].e * y0[j].v + c[j].f1 * n0[j].v + 4.0 * c[j].f2 * na[j].v + c[j].f3 * nb3.v
+                     : y0[j].v + h6 * (n0[j].v + 4.0 * na[j].v + nb3.v);
+      y1.s = y0[j].s + h6 * (n0[j].s + 4.0 * na[j].s + nb3.s);
+      put(y1, in, j, &x);
+    }
+    return;
+  }
   // stage b: y0 + h/2 N(a); stiff: e^(Lh/2) y0 + h/2 phi1(Lh/2) N(a)
   for (int i = 0; i < kNState; ++i) {
     acc[i] = k1[i] + 2.0 * k[i];
@@ -345,9 +387,11 @@ void Simulator::etd4(const State &x0, const State &k1, double t0, double h, int 
 
 // Event function e of the drum half at theta in [0, 1] of the step (x0, k0 = f(x0)) -> (x1, k1 = f(x1)) of
 // width h from t0, on its dense output [N5]: cubic Hermite for the drum's heave, roll, their rates and the
-// soil set p; in a hop the surface's exact recovery u0 exp(-kappa t); the drum road at that time.
+// soil set p; in a hop the surface's exact recovery u0 exp(-kappa t); on the loading branch (`ld` given)
+// the stiff coordinate v by its exponential with N linear in time, v(tau) = e^(L tau) v0 + tau phi1(L tau) N0
+// + tau^2/h phi2(L tau) (N1 - N0), and s = p + u by the cubic Hermite; the drum road at that time.
 double Simulator::dense_event(const State &x0, const State &k0, const State &x1, const State &k1, double t0,
-                              double h, double th, int e) const {
+                              double h, double th, int e, const DenseLoad *ld) const {
   const int half = e < 2 ? e : e - 2;
   const double t2 = th * th, t3 = t2 * th;
   const double h00 = 2.0 * t3 - 3.0 * t2 + 1.0, h10 = (t3 - 2.0 * t2 + th) * h, h01 = 3.0 * t2 - 2.0 * t3,
@@ -358,30 +402,75 @@ double Simulator::dense_event(const State &x0, const State &k0, const State &x1,
   if (ph_[half] == SoilPhase::Hop) xi[kSoilU + half] = x0[kSoilU + half] * std::exp(-soil_kappa_ * th * h);
   Model::Inputs in;
   road_.enveloped2(t0 + th * h, drum_window_s_, inv_drum_window_, in.q_drum_m, in.qd_drum_mps);
+  if (ld) {  // loading branch: (v, s) -> (u, p) as in etd()'s put()
+    const double tau = th * h;
+    double ez, p1, p2, p3;
+    phi_functions(-soil_lam_ * tau, &ez, &p1, &p2, &p3);
+    const double v = ez * ld->v0 + tau * p1 * ld->n0 + tau * th * p2 * (ld->n1 - ld->n0);
+    const double sv = xi[kSoilU + half] + xi[kSoilP + half];  // Hermite of u + p = Hermite of s
+    const double dd = in.qd_drum_mps[half] - (xi[kVel + kZd] + model_.layout().y_soil_m[half] * xi[kVel + kThD]);
+    const double pl = (v + soil_eps_ces_ * dd + soil_kes_h_ * sv) / (soil_kps_h_ + soil_kes_h_);
+    xi[kSoilP + half] = pl;
+    xi[kSoilU + half] = sv - pl;
+  }
   if (e < 2) return model_.contact_event(xi, in, e, ph_[e]);
   const double g = model_.load_margin(xi, in, half);
   return load_[half] ? -g : g;
 }
 
+// The whole state at theta in [0, 1] of the step (x0, k0 = f(x0)) -> (x1, k1 = f(x1)) of width h from t0, on its
+// dense output [N5]: the cubic Hermite of every state; a hop half's surface by its exact recovery u0 exp(-kappa
+// t); a loading half's stiff coordinate v by its exponential (ld[half], as in dense_event()) and s = p + u by the
+// Hermite. Error O(h^4), the order of the step's own local error.
+void Simulator::dense_state(const State &x0, const State &k0, const State &x1, const State &k1, double t0,
+                            double h, double th, const DenseLoad ld[2], State *xi) const {
+  const double t2 = th * th, t3 = t2 * th;
+  const double h00 = 2.0 * t3 - 3.0 * t2 + 1.0, h10 = (t3 - 2.0 * t2 + th) * h, h01 = 3.0 * t2 - 2.0 * t3,
+               h11 = (t3 - t2) * h;
+  State &x = *xi;
+  for (int c = 0; c < kNState; ++c) x[c] = h00 * x0[c] + h10 * k0[c] + h01 * x1[c] + h11 * k1[c];
+  Model::Inputs in;
+  bool have_in = false;
+  for (int j = 0; j < 2; ++j) {
+    if (ph_[j] == SoilPhase::Hop) {
+      x[kSoilU + j] = x0[kSoilU + j] * std::exp(-soil_kappa_ * th * h);
+    } else if (load_[j]) {
+      if (!have_in) {
+        road_.enveloped2(t0 + th * h, drum_window_s_, inv_drum_window_, in.q_drum_m, in.qd_drum_mps);
+        have_in = true;
+      }
+      const double tau = th * h;
+      double ez, p1, p2, p3;
+      phi_functions(-soil_lam_ * tau, &ez, &p1, &p2, &p3);
+      const double v = ez * ld[j].v0 + tau * p1 * ld[j].n0 + tau * th * p2 * (ld[j].n1 - ld[j].n0);
+      const double sv = x[kSoilU + j] + x[kSoilP + j];
+      const double dd = in.qd_drum_mps[j] - (x[kVel + kZd] + model_.layout().y_soil_m[j] * x[kVel + kThD]);
+      const double pl = (v + soil_eps_ces_ * dd + soil_kes_h_ * sv) / (soil_kps_h_ + soil_kes_h_);
+      x[kSoilP + j] = pl;
+      x[kSoilU + j] = sv - pl;
+    }
+  }
+}
+
 // Regular sub-step i (0 .. n_sub - 1) of the current millisecond, with the drum-soil contact events
-// (lift-off, touchdown) located inside it [N2]; with ETDRK4 also the loading <-> unloading switches of a
+// (lift-off, touchdown) located inside it [N2]; with ETD3RK/ETDRK4 also the loading <-> unloading switches of a
 // half in contact [N5] (continuous, but they change the stiff linear part).
 void Simulator::advance(int i) {
   const Model &m = model_;
   const double t0 = static_cast<double>(k_) * 1e-3 + i * h_;
   double t = t0, rem = h_;
   bool regular = true;  // (t, rem) is still the whole regular sub-step
-  State x1, k1;
+  State x1, k1_own;
   Model::Inputs in;
-  if (i == 0 && k1_valid_) {
-    k1 = k1_out_;  // f(x_, t_k), computed by sample() at this control instant with identical inputs
-  } else {
+  const State *k1p = &k1_out_;  // f(x_, t_k), computed by sample() at this control instant with identical inputs
+  if (!(i == 0 && k1_valid_)) {
     inputs_cached(t, 2 * i, &in);
-    m.deriv(x_, in, ph_, &k1);
+    m.deriv(x_, in, ph_, &k1_own);
+    k1p = &k1_own;
   }
   k1_valid_ = false;
-  // events 0, 1: contact of the drum halves; 2, 3 (ETDRK4): their loading branch
-  const int n_ev = integrator_ == Integrator::Etdrk4 && etd_soil_ ? 4 : 2;
+  // events 0, 1: contact of the drum halves; 2, 3 (ETD3RK/ETDRK4): their loading branch
+  const int n_ev = integrator_ != Integrator::Rk4 && etd_soil_ ? 4 : 2;
   auto set_branches = [&](const State &xs, double ts) {
     if (n_ev < 4) return;
     Model::Inputs i2;
@@ -400,9 +489,9 @@ void Simulator::advance(int i) {
     const double g = m.load_margin(xs, i2, j);
     return load_[j] ? -g : g;
   };
-  const bool dense = n_ev == 4;  // ETDRK4 with the massless drum soil: dense-output event location
+  const bool dense = n_ev == 4;  // ETD with the massless drum soil: dense-output event location
   for (int guard = 0; guard < 16 && rem > 1e-9; ++guard) {
-    step(*xp, k1, t, rem, regular ? 2 * i + 1 : -1, regular ? 2 * i + 2 : -1, &x1);
+    step(*xp, *k1p, t, rem, regular ? 2 * i + 1 : -1, regular ? 2 * i + 2 : -1, &x1);
     ++stats_.steps;
     int hit = -1;
     double hit_theta = 2.0;
@@ -410,21 +499,38 @@ void Simulator::advance(int i) {
     State xe, xbb;
     bool have_f1 = false;  // f1 = f(x1), the end slope of the step's dense output
     State f1;
+    DenseLoad ld[2];
+    bool have_ld[2] = {false, false};
+    auto dense_load = [&](int half) {  // a loading half's stiff coordinate at t and t + rem (needs f1)
+      if (have_ld[half]) return;
+      Model::Inputs i0, i1;
+      inputs_cached(t, regular ? 2 * i : -1, &i0);
+      inputs_cached(t + rem, -1, &i1);
+      double q0[2], q1[2];
+      drum_road_accel(t, false, q0);
+      drum_road_accel(t + rem, true, q1);
+      ld[half].v0 = soil_v(*xp, i0, half);
+      ld[half].n0 = soil_nv(*k1p, ld[half].v0, q0, half);
+      ld[half].n1 = soil_nv(f1, soil_v(x1, i1, half), q1, half);
+      have_ld[half] = true;
+    };
     for (int j = 0; j < n_ev; ++j) {
       const double gb = gfun(x1, t + rem, j);
       if (!(gb > 0.0)) continue;
       const int half = j < 2 ? j : j - 2;
-      // ETDRK4 locates the switches of a half that is not on its (stiff) loading branch on the step's
-      // dense output [N5]: cubic Hermite of (x0, k1, x1, f(x1)) for the drum and the soil set p, and in a
-      // hop the exact recovery u = u0 exp(-kappa t) of the surface; only the drum road is evaluated.
-      const bool on_dense = dense && !(ph_[half] == SoilPhase::Contact && load_[half]);
+      // the exponential integrators locate every switch on the step's dense output [N5]: cubic Hermite of
+      // (x0, k1, x1, f(x1)) for the drum and the soil, in a hop the exact recovery u = u0 exp(-kappa t) of
+      // the surface, on the loading branch the stiff coordinate's exponential; only the drum road is evaluated.
+      const bool on_dense = dense;
       if (on_dense && !have_f1) {
         Model::Inputs i1;
         inputs_cached(t + rem, -1, &i1);
         m.deriv(x1, i1, ph_, &f1, nullptr, load_);
         have_f1 = true;
       }
-      auto g_dense = [&](double th) { return dense_event(*xp, k1, x1, f1, t, rem, th, j); };
+      const bool loading = ph_[half] == SoilPhase::Contact && load_[half];
+      if (on_dense && loading) dense_load(half);
+      auto g_dense = [&](double th) { return dense_event(*xp, *k1p, x1, f1, t, rem, th, j, loading ? &ld[half] : nullptr); };
       // Illinois regula falsi on theta in [0, 1]: g(theta) = g(step(x, t, theta*rem)), or g of the dense
       // output; g(0) <= 0 by the phase invariant (clipped against round-off). The branch switch is
       // continuous: 1e-6 s suffices (N5).
@@ -441,7 +547,7 @@ void Simulator::advance(int i) {
         if (on_dense) {
           fc = g_dense(c);
         } else {
-          step(*xp, k1, t, c * rem, -1, -1, &xc);
+          step(*xp, *k1p, t, c * rem, -1, -1, &xc);
           ++stats_.event_evals;
           fc = gfun(xc, t + c * rem, j);
         }
@@ -469,12 +575,18 @@ void Simulator::advance(int i) {
       }
     }
     if (hit < 0) {
-      x_ = x1;
+      for (int c = 0; c < kNState; ++c) x_[c] = x1[c];  // (an element loop: inlined, unlike the Eigen copy here)
       return;
     }
     // advance to the event (just past the crossing) and switch that half's phase [D5] or branch [N5]
     const double hs = hit_theta * rem;
-    if (!have_xe) step(*xp, k1, t, hs, -1, -1, &xe);  // else: the same step, already taken by the search
+    if (dense) {  // the state at the event from the step's dense output (no partial step) [N5]
+      for (int j = 0; j < 2; ++j)
+        if (ph_[j] == SoilPhase::Contact && load_[j]) dense_load(j);
+      dense_state(*xp, *k1p, x1, f1, t, rem, hit_theta, ld, &xe);
+    } else if (!have_xe) {
+      step(*xp, *k1p, t, hs, -1, -1, &xe);  // else: the same step, already taken by the search
+    }
     t += hs;
     rem -= hs;
     regular = false;
@@ -496,10 +608,11 @@ void Simulator::advance(int i) {
       }
       if (n_ev == 4) load_[hit] = p == SoilPhase::Contact && m.load_margin(x, in, hit) > 0.0;
     }
-    m.deriv(x, in, ph_, &k1, nullptr, n_ev == 4 ? load_ : nullptr);  // k1 of the rest of the step (new phase)
+    m.deriv(x, in, ph_, &k1_own, nullptr, n_ev == 4 ? load_ : nullptr);  // k1 of the rest of the step (new phase)
+    k1p = &k1_own;
   }
   if (rem > 0.0 && xp == &x) {  // a tiny remainder (or too many events in one step): finish without event search
-    step(x, k1, t, rem, -1, -1, &x1);
+    step(x, *k1p, t, rem, -1, -1, &x1);
     x = x1;
   }
   x_ = *xp;
@@ -510,8 +623,17 @@ bool Simulator::step_1ms(std::string *why) {
   road_.advance_to(t0 + 1e-3);
   start_t_ = qdd_start_t_ = -1e300;  // look-ups of the last millisecond (the road buffer moved on)
   const double t1 = static_cast<double>(k_ + 1) * 1e-3;  // = time() after this step
-  exc_sin_next_ = std::sin(model_.exciter_omega() * t1);
-  const double exc_cos_next = std::cos(model_.exciter_omega() * t1);
+  // [X1] sin, cos(w t_k+1): the angle-addition theorem from t_k with the 1 ms angle, evaluated directly every
+  // kExcAnchor instants so that the recurrence's rounding (about 1e-16 per step) cannot accumulate
+  double exc_cos_next;
+  if ((k_ + 1) % kExcAnchor == 0) {
+    exc_sin_next_ = std::sin(model_.exciter_omega() * t1);
+    exc_cos_next = std::cos(model_.exciter_omega() * t1);
+  } else {
+    const double c1 = exc_cos_tau_.back(), s1 = exc_sin_tau_.back();  // cos, sin(w 1 ms)
+    exc_sin_next_ = exc_sin_k_ * c1 + exc_cos_k_ * s1;
+    exc_cos_next = exc_cos_k_ * c1 - exc_sin_k_ * s1;
+  }
   for (int i = 0; i < n_sub_; ++i) {
     advance(i);
     for (int j = 0; j < 2; ++j) {
@@ -604,9 +726,10 @@ Outputs Simulator::sample() {
     stats_.stop_peak_force_N = std::max(stats_.stop_peak_force_N, std::fabs(det.F_stop_N));
   }
   stats_.min_soil_force_N = std::min({stats_.min_soil_force_N, det.F_soil_N[0], det.F_soil_N[1]});
-  double qd;
-  road_.at(0, time(), &o.road_left_m, &qd);  // raw profile under the drum
-  road_.at(1, time(), &o.road_right_m, &qd);
+  double q[2];
+  road_.height2(time(), q);  // raw profile under the drum
+  o.road_left_m = q[0];
+  o.road_right_m = q[1];
   return o;
 }
 

@@ -24,7 +24,7 @@ add_test(NAME Plant.CalibratedEnvelope.NoFig10RunDiverges COMMAND plant_envelope
 set_tests_properties(Plant.CalibratedEnvelope.NoFig10RunDiverges PROPERTIES LABELS "plant;long" TIMEOUT 1200 RUN_SERIAL TRUE
                      SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
-# ETDRK4 (the default) against the reference RK4 with the analysis package's metrics (MODEL.md N5):
+# ETD3RK (the default) and ETDRK4 against the reference RK4 with the analysis package's metrics (MODEL.md N5):
 # the N3 cases (8 runs of 10 s) and, label long, the paper point and the calibrated profile, each over 10 seeds
 # x 600 s per seat (80 runs each, two at a time; not registered under the sanitizers, whose instrumented plant
 # is many times slower).

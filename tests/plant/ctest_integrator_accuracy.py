@@ -1,12 +1,13 @@
-"""Accuracy of the default integrator (ETDRK4 on the 1 ms grid) against the reference (RK4, h = 2e-4 s).
+"""Accuracy of the default integrator (ETD3RK on the 1 ms grid) against the reference (RK4, h = 2e-4 s).
 
 MODEL.md N5. Both runs of a pair use the same seed (the same road); the metrics are the analysis
 package's (ISO 2631-1 Wk a_w and VDV, Welch PSD peak in 0.5-4 Hz), computed from the plant CSVs.
 
 * ``test_n3_cases``: away from chaos (MODEL.md N3: eps = 0.9 soil, 30 kN exciter, roads C and D, 10 s
   records, the float controller, as the RK4 step-convergence test) the trajectories converge, so a_w and
-  the PSD peak of one run must agree within 0.1 %. (Longer records on road D, where the drum hops 20 % of
-  the time, drift apart: at 60 s RK4's own h vs h/2 differs by 0.2 % there, MODEL.md N5.)
+  the PSD peak of one run must agree within 0.1 %, for the default ETD3RK and for ETDRK4. (Longer records
+  on road D, where the drum hops 20 % of the time, drift apart: at 60 s RK4's own h vs h/2 differs by 0.2 %
+  there, MODEL.md N5.)
 * ``test_paper_point``: at the paper's point the drum is chaotic, so single records differ by the
   chaotic spread. Over 10 seeds x 600 s per seat the mean a_w, VDV and PSD peak of the two integrators
   are compared through the paired difference and its standard error (sd of the per-seed differences /
@@ -53,7 +54,7 @@ def metrics(path):
 
 def run(tmp, seat, integrator, duration_s, seed=1, extra=(), controller="firmware"):
     """Metrics of one plant run (sas seats with `controller`; firmware is the experiment's default).
-    `integrator` is ``etdrk4``, ``rk4`` or ``rk4:STEP_S``."""
+    `integrator` is ``etdrk3``, ``etdrk4``, ``rk4`` or ``rk4:STEP_S``."""
     name, _, step = integrator.partition(":")
     out = Path(tmp) / f"{seat}_{name}_{step}_{seed}.csv"
     cmd = [PLANT, "--seat", seat, "--duration", str(duration_s), "--seed", str(seed),
@@ -78,14 +79,15 @@ N3_EXTRA = ["--set", "drum_soil.k_ps_Npm=380.7e6",
 @pytest.mark.parametrize("seat", ["ps", "sas_qzss"])
 def test_n3_cases(tmp_path, seat, road):
     ref = run(tmp_path, seat, "rk4", 10, extra=N3_EXTRA + ["--road", road], controller="float")
-    new = run(tmp_path, seat, "etdrk4", 10, extra=N3_EXTRA + ["--road", road], controller="float")
-    for k in ("a_w", "psd_peak"):
-        rel = new[k] / ref[k] - 1.0
-        print(f"{seat} road {road} {k}: rk4 {ref[k]:.6g} etdrk4 {new[k]:.6g} ({100 * rel:+.4f} %)")
-        assert abs(rel) < 1e-3, f"{seat} road {road}: {k} {new[k]} (etdrk4) vs {ref[k]} (rk4)"
+    for integ in ("etdrk3", "etdrk4"):
+        new = run(tmp_path, seat, integ, 10, extra=N3_EXTRA + ["--road", road], controller="float")
+        for k in ("a_w", "psd_peak"):
+            rel = new[k] / ref[k] - 1.0
+            print(f"{seat} road {road} {k}: rk4 {ref[k]:.6g} {integ} {new[k]:.6g} ({100 * rel:+.4f} %)")
+            assert abs(rel) < 1e-3, f"{seat} road {road}: {k} {new[k]} ({integ}) vs {ref[k]} (rk4)"
 
 
-def paper_point_table(tmp, seeds, record_s, seats=SEATS, ref="rk4", new="etdrk4", sets=(), profile="paper"):
+def paper_point_table(tmp, seeds, record_s, seats=SEATS, ref="rk4", new="etdrk3", sets=(), profile="paper"):
     """Per seat and metric: (mean ref, se ref, mean new, se new, mean paired difference new - ref, its se).
     `sets`: further ``key=value`` overrides for every run; `profile`: the plant's ``--profile``."""
     rows = {}
@@ -109,7 +111,7 @@ def paper_point_table(tmp, seeds, record_s, seats=SEATS, ref="rk4", new="etdrk4"
     return rows
 
 
-def print_table(rows, seeds, record_s, ref="rk4", new="etdrk4", profile="paper"):
+def print_table(rows, seeds, record_s, ref="rk4", new="etdrk3", profile="paper"):
     where = "paper point" if profile == "paper" else f"{profile} profile"
     print(f"{where}, {seeds} seeds x {record_s:.0f} s per seat (mean +- standard error; diff = {new} - {ref}, "
           "paired)")
@@ -170,8 +172,8 @@ if __name__ == "__main__":
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--record", type=float, default=600.0, help="record length per run, s")
     ap.add_argument("--seats", default=",".join(SEATS), help="comma-separated seats")
-    ap.add_argument("--ref", default="rk4", help="reference: etdrk4, rk4 or rk4:STEP_S (default rk4, 2e-4 s)")
-    ap.add_argument("--new", default="etdrk4", help="compared integrator, same forms")
+    ap.add_argument("--ref", default="rk4", help="reference: etdrk3, etdrk4, rk4 or rk4:STEP_S (default rk4, 2e-4 s)")
+    ap.add_argument("--new", default="etdrk3", help="compared integrator, same forms (default etdrk3)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override for every run")
     ap.add_argument("--profile", default="paper", choices=["paper", "calibrated"], help="the plant's --profile")
     a = ap.parse_args()

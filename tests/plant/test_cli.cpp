@@ -132,7 +132,7 @@ TEST(Cli, BadInputExit2NothingCreated) {
       {"--seat ps --driver-mass 5", "allowed [30, 200]"},
       {"--seat ps --road Z", "road.class"},
       {"--seat ps --set sim.step_s=3e-4", "sim.step_s"},
-      {"--seat ps --set sim.integrator=euler", "etdrk4|rk4"},
+      {"--seat ps --set sim.integrator=euler", "etdrk3|etdrk4|rk4"},
       {"--seat ps --set sim.integrator=rk4 --set drum_soil.k_ps_Npm=1e9", "too stiff for RK4"},
       {"--seat ps --config /nonexistent/x.toml", "/nonexistent/x.toml"},
       {"--seat sas --controller magic", "magic"},

@@ -30,13 +30,26 @@ double worst_energy_drift(const char *integrator, Seat seat) {
     EXPECT_TRUE(sim.step_1ms(&why)) << why;
     worst = std::max(worst, std::fabs(sim.model().energy(sim.state(), in) - E0));
   }
-  EXPECT_LT(worst / std::fabs(E0), 1e-6) << seat_name(seat);
   return worst / Eosc;
 }
 }  // namespace
 
 TEST(Energy, ConservedWithoutDampingOver10s) {  // the reference RK4, h = 2e-4 s
   for (Seat seat : {Seat::PS, Seat::PS_QZSS}) EXPECT_LT(worst_energy_drift("rk4", seat), 1e-6) << seat_name(seat);
+}
+
+TEST(Energy, Etd3OnTheControlGridWithinRk3sAnalyticDissipation) {
+  // Without the massless soil elements ETD3RK (the default) is Kutta's RK3 at h = 1 ms. For an undamped mode
+  // of frequency w it keeps |R(i w h)|^2 = 1 - (wh)^4/12 + (wh)^6/36 of the mode's energy per step (R(z) = 1 + z
+  // + z^2/2 + z^3/6): over 10 s at most 10^4 ((wh)^4/12 - (wh)^6/36) for the fastest linearised mode (17.57 Hz,
+  // test Modes), 0.12 of the oscillation energy - a numerical damping ratio (wh)^3/24 = 5.6e-5 of that mode.
+  const double y = 2.0 * M_PI * 17.57 * 1e-3;
+  const double bound = 1e4 * (std::pow(y, 4) / 12.0 - std::pow(y, 6) / 36.0);
+  for (Seat seat : {Seat::PS, Seat::PS_QZSS}) {
+    const double d = worst_energy_drift("etdrk3", seat);
+    EXPECT_LT(d, bound) << seat_name(seat);
+    EXPECT_GT(d, 1e-5) << seat_name(seat) << ": the test would not see a dissipative step";
+  }
 }
 
 TEST(Energy, EtdOnTheControlGridWithinRk4sAnalyticDissipation) {

@@ -56,6 +56,7 @@ TEST(Integrator, EtdWeightsMatchQuadratureOfThePhiFunctions) {
     near(c.e, std::exp(static_cast<long double>(z)), "e^z");
     near(c.e2, std::exp(static_cast<long double>(z) / 2), "e^(z/2)");
     near(c.q, 0.5L * h * q1, "h/2 phi1(z/2)");
+    near(c.g, h * p1, "h phi1(z)");
     near(c.f1, h * (p1 - 3 * p2 + 4 * p3), "h f1");
     near(c.f2, h * (p2 - 2 * p3), "h f2");
     near(c.f3, h * (4 * p3 - p2), "h f3");
@@ -65,13 +66,14 @@ TEST(Integrator, EtdWeightsMatchQuadratureOfThePhiFunctions) {
   EXPECT_EQ(c.e, 1.0);
   EXPECT_EQ(c.e2, 1.0);
   EXPECT_NEAR(c.q, 0.5e-3, 1e-19);
+  EXPECT_NEAR(c.g, 1e-3, 1e-19);
   for (double f : {c.f1, c.f2, c.f3}) EXPECT_NEAR(f, 1e-3 / 6.0, 1e-19);
 }
 
 TEST(Integrator, DefaultIsEtdOnTheControlGrid) {
   Params P = make_params({});
   Simulator a(P, Seat::PS);
-  EXPECT_EQ(a.integrator(), Integrator::Etdrk4);
+  EXPECT_EQ(a.integrator(), Integrator::Etdrk3);
   EXPECT_EQ(a.step_s(), 1e-3);
   Params R = make_params({{"sim.integrator", "rk4"}});
   Simulator b(R, Seat::PS);

@@ -71,9 +71,11 @@ TEST(DrumSoil, HopIsIndependentOfStepPhase) {
   SoilRun a = run_soil({{"road.enabled", "false"}, {"sim.integrator", "rk4"}});
   SoilRun b = run_soil({{"road.enabled", "false"}, {"sim.integrator", "rk4"}, {"sim.step_s", "1e-4"}});
   EXPECT_NEAR(a.hop_fraction, b.hop_fraction, 0.01);
-  // ETDRK4 steps 1 ms (5 RK4 steps): its located events give the same hop fraction
+  // the ETD integrators step 1 ms (5 RK4 steps): their located events give the same hop fraction
   SoilRun c = run_soil({{"road.enabled", "false"}});
   EXPECT_NEAR(a.hop_fraction, c.hop_fraction, 0.01);
+  SoilRun d = run_soil({{"road.enabled", "false"}, {"sim.integrator", "etdrk4"}});
+  EXPECT_NEAR(a.hop_fraction, d.hop_fraction, 0.01);
 }
 
 TEST(SeatEndStops, LimitTheStrokeAndAreOffByDefault) {
@@ -89,7 +91,8 @@ TEST(SeatEndStops, LimitTheStrokeAndAreOffByDefault) {
   const double stopped = max_defl({{"seat.end_stop_m", "0.03"}});
   EXPECT_GT(free_m, 0.05);           // the paper's seat has no stops and travels far on this road
   // 200 kN/m stops at 30 mm hold it within a few cm. The maximum of a 6 s record at the chaotic paper point
-  // depends on the trajectory: 0.049 / 0.060 / 0.057 m for RK4 at h = 2e-4 / 1e-4 / 5e-5 s, 0.050 m for ETDRK4.
+  // depends on the trajectory: 0.049 / 0.060 / 0.057 m for RK4 at h = 2e-4 / 1e-4 / 5e-5 s, 0.053 / 0.047 m for
+  // ETD3RK / ETDRK4 (`roller_plant --seat ps --duration 6 --set seat.end_stop_m=0.03`, max |seat_defl_m|).
   EXPECT_LT(stopped, 0.03 + 0.04);
   EXPECT_GT(stopped, 0.03);
 }
