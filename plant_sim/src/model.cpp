@@ -90,6 +90,8 @@ void WheelSoilTable::build(const WheelParams &w, const WheelSoilParams &s) {
   for (size_t i = 0; i < n; ++i) f_[i] = integrate(w, s, s_max_ * static_cast<double>(i) / (n - 1), 64);
   inv_ds_ = static_cast<double>(n - 1) / s_max_;
   slope_end_ = (f_[n - 1] - f_[n - 2]) * inv_ds_;
+  n_ = n;
+  f_end_ = f_[n - 1];
 }
 
 // ------------------------------------------------------------------------------------------------ model

@@ -94,9 +94,10 @@ class WheelSoilTable {
     if (s_m <= 0.0) return 0.0;
     const double x = s_m * inv_ds_;
     const size_t i = static_cast<size_t>(x);
-    if (i + 1 >= f_.size()) return f_.back() + slope_end_ * (s_m - s_max_);
+    if (i + 1 >= n_) return f_end_ + slope_end_ * (s_m - s_max_);
     const double fr = x - static_cast<double>(i);
-    return f_[i] + fr * (f_[i + 1] - f_[i]);
+    const double *f = f_.data();
+    return f[i] + fr * (f[i + 1] - f[i]);
   }
   /// Direct quadrature of Eq. 8 (the table's source), N.
   static double integrate(const WheelParams &w, const WheelSoilParams &s, double sinkage_m, int n_points);
@@ -104,6 +105,8 @@ class WheelSoilTable {
 
  private:
   std::vector<double> f_;
+  size_t n_ = 0;      ///< f_.size() (hot path: no vector bookkeeping per call)
+  double f_end_ = 0;  ///< f_.back(), N
   double inv_ds_ = 0, s_max_ = 0, slope_end_ = 0;
 };
 

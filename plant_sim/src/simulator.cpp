@@ -115,19 +115,16 @@ void Simulator::inputs_at(double t, int j, Model::Inputs *in) const {
 
 // inputs_at() through the one-entry cache: the inputs are a function of t (and the command, which
 // set_command() updates in the cache), so a hit returns what inputs_at(t) computed for that time.
-void Simulator::inputs_cached(double t, int j, Model::Inputs *in) {
-  if (t == cache_t_) {
-    *in = cache_in_;
-  } else if (j < 0 && t == start_t_) {  // what inputs_at(t, -1) returned for this t (the partial steps' start)
-    *in = start_in_;
-  } else {
-    inputs_at(t, j, in);
-    if (j < 0) {
-      start_t_ = t;
-      start_in_ = *in;
-    }
-  }
+// inputs_ref(): the same as a reference to the cache entry (valid until the next call; no copy).
+const Model::Inputs &Simulator::inputs_ref(double t, int j) {
+  if (t == cache_t_) return cache_in_;
+  if (j < 0 && t == start_t_) return start_in_;  // what inputs_at(t, -1) returned for this t (a step's start)
+  Model::Inputs &in = j < 0 ? start_in_ : scratch_in_;
+  inputs_at(t, j, &in);
+  if (j < 0) start_t_ = t;
+  return in;
 }
+void Simulator::inputs_cached(double t, int j, Model::Inputs *in) { *in = inputs_ref(t, j); }
 
 // One classic RK4 step [N1] of width h from (x0, t0), k1 = f(x0, t0) given (the caller reuses it for the
 // partial steps of the event search). jm, je: regular indices of t0 + h/2 and t0 + h (see inputs_at).
@@ -252,10 +249,10 @@ template <int kOrder>
 void Simulator::etd(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1) {
   const int ns = etd_soil_ ? 2 : 0;
   int mode[2] = {0, 0};  // 0: unloading (L = 0), 1: loading (v, s), 2: hop (u exponential)
-  EtdCoef c[2] = {};
+  const EtdCoef *c[2] = {&etd_contact_, &etd_contact_};  // (read only where mode != 0)
   for (int j = 0; j < ns; ++j) {
     mode[j] = ph_[j] == SoilPhase::Hop ? 2 : (load_[j] ? 1 : 0);
-    if (mode[j]) c[j] = etd_coef_cached(mode[j] == 1, h);
+    if (mode[j]) c[j] = &etd_coef_cached(mode[j] == 1, h);
   }
   const double kes = soil_kes_h_, inv_k = 1.0 / (soil_kps_h_ + soil_kes_h_);
   const double eps_c = soil_eps_ces_, kap = soil_kappa_;
@@ -314,7 +311,7 @@ void Simulator::etd(const State &x0, const State &k1, double t0, double h, int j
   inputs_at(t0 + hh, jm, &in);
   for (int i = 0; i < kNState; ++i) xt[i] = x0[i] + hh * k1[i];
   for (int j = 0; j < ns; ++j) {
-    ya[j].v = mode[j] ? c[j].e2 * y0[j].v + c[j].q * n0[j].v : y0[j].v + hh * n0[j].v;
+    ya[j].v = mode[j] ? c[j]->e2 * y0[j].v + c[j]->q * n0[j].v : y0[j].v + hh * n0[j].v;
     ya[j].s = y0[j].s + hh * n0[j].s;
     put(ya[j], in, j, &xt);
   }
@@ -330,7 +327,7 @@ void Simulator::etd(const State &x0, const State &k1, double t0, double h, int j
       xt[i] = x0[i] + h * (2.0 * k[i] - k1[i]);
     }
     for (int j = 0; j < ns; ++j) {
-      yt[j].v = mode[j] ? c[j].e * y0[j].v + c[j].g * (2.0 * na[j].v - n0[j].v) : y0[j].v + h * (2.0 * na[j].v - n0[j].v);
+      yt[j].v = mode[j] ? c[j]->e * y0[j].v + c[j]->g * (2.0 * na[j].v - n0[j].v) : y0[j].v + h * (2.0 * na[j].v - n0[j].v);
       yt[j].s = y0[j].s + h * (2.0 * na[j].s - n0[j].s);
       put(yt[j], in, j, &xt);
     }
@@ -340,7 +337,7 @@ void Simulator::etd(const State &x0, const State &k1, double t0, double h, int j
     for (int j = 0; j < ns; ++j) {
       const VS nb3 = nfun(k, yt[j], qdd1, j);
       VS y1;
-      y1.v = mode[j] ? c[j].e * y0[j].v + c[j].f1 * n0[j].v + 4.0 * c[j].f2 * na[j].v + c[j].f3 * nb3.v
+      y1.v = mode[j] ? c[j]->e * y0[j].v + c[j]->f1 * n0[j].v + 4.0 * c[j]->f2 * na[j].v + c[j]->f3 * nb3.v
                      : y0[j].v + h6 * (n0[j].v + 4.0 * na[j].v + nb3.v);
       y1.s = y0[j].s + h6 * (n0[j].s + 4.0 * na[j].s + nb3.s);
       put(y1, in, j, &x);
@@ -353,7 +350,7 @@ void Simulator::etd(const State &x0, const State &k1, double t0, double h, int j
     xt[i] = x0[i] + hh * k[i];
   }
   for (int j = 0; j < ns; ++j) {
-    yt[j].v = mode[j] ? c[j].e2 * y0[j].v + c[j].q * na[j].v : y0[j].v + hh * na[j].v;
+    yt[j].v = mode[j] ? c[j]->e2 * y0[j].v + c[j]->q * na[j].v : y0[j].v + hh * na[j].v;
     yt[j].s = y0[j].s + hh * na[j].s;
     put(yt[j], in, j, &xt);
   }
@@ -368,7 +365,7 @@ void Simulator::etd(const State &x0, const State &k1, double t0, double h, int j
     xt[i] = x0[i] + h * k[i];
   }
   for (int j = 0; j < ns; ++j) {
-    yt[j].v = mode[j] ? c[j].e2 * ya[j].v + c[j].q * (2.0 * nb[j].v - n0[j].v) : y0[j].v + h * nb[j].v;
+    yt[j].v = mode[j] ? c[j]->e2 * ya[j].v + c[j]->q * (2.0 * nb[j].v - n0[j].v) : y0[j].v + h * nb[j].v;
     yt[j].s = y0[j].s + h * nb[j].s;
     put(yt[j], in, j, &xt);
   }
@@ -378,7 +375,7 @@ void Simulator::etd(const State &x0, const State &k1, double t0, double h, int j
   for (int j = 0; j < ns; ++j) {
     const VS nc = nfun(k, yt[j], qdd1, j);
     VS y1;
-    y1.v = mode[j] ? c[j].e * y0[j].v + c[j].f1 * n0[j].v + 2.0 * c[j].f2 * (na[j].v + nb[j].v) + c[j].f3 * nc.v
+    y1.v = mode[j] ? c[j]->e * y0[j].v + c[j]->f1 * n0[j].v + 2.0 * c[j]->f2 * (na[j].v + nb[j].v) + c[j]->f3 * nc.v
                    : y0[j].v + h6 * (n0[j].v + 2.0 * na[j].v + 2.0 * nb[j].v + nc.v);
     y1.s = y0[j].s + h6 * (n0[j].s + 2.0 * na[j].s + 2.0 * nb[j].s + nc.s);
     put(y1, in, j, &x);
@@ -473,16 +470,14 @@ void Simulator::advance(int i) {
   const int n_ev = integrator_ != Integrator::Rk4 && etd_soil_ ? 4 : 2;
   auto set_branches = [&](const State &xs, double ts) {
     if (n_ev < 4) return;
-    Model::Inputs i2;
-    inputs_cached(ts, -1, &i2);
+    const Model::Inputs &i2 = inputs_ref(ts, -1);
     for (int j = 0; j < 2; ++j) load_[j] = ph_[j] == SoilPhase::Contact && m.load_margin(xs, i2, j) > 0.0;
   };
   set_branches(x_, t);
   const State *xp = &x_;  // start of the (remaining) step
   State x;                // the state after an event, when there was one
   auto gfun = [&](const State &xs, double ts, int e) {
-    Model::Inputs i2;
-    inputs_cached(ts, -1, &i2);  // the end of the step just integrated: a cache hit
+    const Model::Inputs &i2 = inputs_ref(ts, -1);  // the end of the step just integrated: a cache hit
     if (e < 2) return m.contact_event(xs, i2, e, ph_[e]);
     const int j = e - 2;  // loading -> unloading when the margin falls to 0, and back when it rises above
     if (ph_[j] != SoilPhase::Contact) return -1.0;
@@ -503,9 +498,9 @@ void Simulator::advance(int i) {
     bool have_ld[2] = {false, false};
     auto dense_load = [&](int half) {  // a loading half's stiff coordinate at t and t + rem (needs f1)
       if (have_ld[half]) return;
-      Model::Inputs i0, i1;
+      Model::Inputs i0;
       inputs_cached(t, regular ? 2 * i : -1, &i0);
-      inputs_cached(t + rem, -1, &i1);
+      const Model::Inputs &i1 = inputs_ref(t + rem, -1);
       double q0[2], q1[2];
       drum_road_accel(t, false, q0);
       drum_road_accel(t + rem, true, q1);
@@ -523,9 +518,7 @@ void Simulator::advance(int i) {
       // the surface, on the loading branch the stiff coordinate's exponential; only the drum road is evaluated.
       const bool on_dense = dense;
       if (on_dense && !have_f1) {
-        Model::Inputs i1;
-        inputs_cached(t + rem, -1, &i1);
-        m.deriv(x1, i1, ph_, &f1, nullptr, load_);
+        m.deriv(x1, inputs_ref(t + rem, -1), ph_, &f1, nullptr, load_);
         have_f1 = true;
       }
       const bool loading = ph_[half] == SoilPhase::Contact && load_[half];

@@ -105,6 +105,8 @@ class Simulator {
 
   void inputs_at(double t, int j, Model::Inputs *in) const;
   void inputs_cached(double t, int j, Model::Inputs *in);
+  const Model::Inputs &inputs_ref(double t, int j);
+  Model::Inputs scratch_in_{};  ///< inputs_ref()'s result for a regular time that is not cached
   void rk4(const State &x0, const State &k1, double t0, double h, int jm, int je, State *x1);
   EtdCoef etd_contact_{}, etd_hop_{};  ///< of the regular 1 ms step (loading, hop)
   struct EtdCache {
