@@ -16,9 +16,9 @@ package's (ISO 2631-1 Wk a_w and VDV, Welch PSD peak in 0.5-4 Hz), computed from
   unbiased integrator passes with probability 95 %. ctest label ``long`` (80 runs of 600 s, two at a time).
 * ``test_calibrated``: the same paired comparison in the calibrated profile (``--profile calibrated``,
   MODEL.md section K: road class C, drum and tyre enveloping, seat end stops, damper lag 6.5 ms), 10 seeds
-  x 600 s per seat. There the seat's response is not chaotic: the paired differences are about 2e-4 of
-  the seed spread (<= 0.0005 % of the mean) and their standard error resolves that systematic truncation
-  difference (a_w about 5 se). A comparison fails when it exceeds both the Bonferroni bound and the N3
+  x 600 s per seat. There the seat's response is not chaotic: the paired differences are about 5e-4 of
+  the seed spread (<= 0.0010 % of the mean) and their standard error resolves that systematic truncation
+  difference (a_w about 13 se). A comparison fails when it exceeds both the Bonferroni bound and the N3
   bound, 0.1 % of the reference's mean. ctest label ``long`` (80 runs of 600 s, as ``test_paper_point``).
 
 Named ``ctest_*`` so that the top-level pytest run does not collect them: ctest passes the plant of
@@ -157,10 +157,10 @@ def test_paper_point(tmp_path):
 
 
 def test_calibrated(tmp_path):
-    # The calibrated profile is not chaotic for the seat: the per-seed differences are ~2e-4 of the
-    # seed-to-seed spread, so the paired standard error resolves the integrators' O(h^4) truncation
-    # difference (0.0005 % of a_w, about 5 se; MODEL.md N5). Such a comparison also passes within the N3
-    # bound of the issue, 0.1 % of the reference's mean.
+    # The calibrated profile is not chaotic for the seat: the per-seed differences are ~5e-4 of the
+    # seed-to-seed spread, so the paired standard error resolves the integrators' truncation difference
+    # (0.0008 % of a_w, about 13 se; MODEL.md N5). Such a comparison also passes within the N3 bound of the
+    # issue, 0.1 % of the reference's mean.
     check_paired(tmp_path, 10, 600.0, "calibrated", rel_tol=1e-3)
 
 
