@@ -399,20 +399,27 @@ double Simulator::dense_event(const State &x0, const State &k0, const State &x1,
   if (ph_[half] == SoilPhase::Hop) xi[kSoilU + half] = x0[kSoilU + half] * std::exp(-soil_kappa_ * th * h);
   Model::Inputs in;
   road_.enveloped2(t0 + th * h, drum_window_s_, inv_drum_window_, in.q_drum_m, in.qd_drum_mps);
-  if (ld) {  // loading branch: (v, s) -> (u, p) as in etd()'s put()
-    const double tau = th * h;
-    double ez, p1, p2, p3;
-    phi_functions(-soil_lam_ * tau, &ez, &p1, &p2, &p3);
-    const double v = ez * ld->v0 + tau * p1 * ld->n0 + tau * th * p2 * (ld->n1 - ld->n0);
-    const double sv = xi[kSoilU + half] + xi[kSoilP + half];  // Hermite of u + p = Hermite of s
-    const double dd = in.qd_drum_mps[half] - (xi[kVel + kZd] + model_.layout().y_soil_m[half] * xi[kVel + kThD]);
-    const double pl = (v + soil_eps_ces_ * dd + soil_kes_h_ * sv) / (soil_kps_h_ + soil_kes_h_);
-    xi[kSoilP + half] = pl;
-    xi[kSoilU + half] = sv - pl;
-  }
+  if (ld) dense_loading(*ld, th, h, in, half, &xi);
   if (e < 2) return model_.contact_event(xi, in, e, ph_[e]);
   const double g = model_.load_margin(xi, in, half);
   return load_[half] ? -g : g;
+}
+
+// A loading half's soil states at theta of the step on the dense output [N5], given the Hermite values of the
+// drum's rates and of u + p (= s) in *xi and the drum road rate in `in`: v(tau) = e^(-lam tau) v0 + tau
+// phi1(-lam tau) N0 + tau^2/h phi2(-lam tau) (N1 - N0), then (v, s) -> (u, p) as in etd()'s put().
+void Simulator::dense_loading(const DenseLoad &ld, double th, double h, const Model::Inputs &in, int j,
+                              State *xi) const {
+  State &x = *xi;
+  const double tau = th * h;
+  double ez, p1, p2, p3;
+  phi_functions(-soil_lam_ * tau, &ez, &p1, &p2, &p3);
+  const double v = ez * ld.v0 + tau * p1 * ld.n0 + tau * th * p2 * (ld.n1 - ld.n0);
+  const double sv = x[kSoilU + j] + x[kSoilP + j];  // Hermite of u + p = Hermite of s
+  const double dd = in.qd_drum_mps[j] - (x[kVel + kZd] + model_.layout().y_soil_m[j] * x[kVel + kThD]);
+  const double pl = (v + soil_eps_ces_ * dd + soil_kes_h_ * sv) / (soil_kps_h_ + soil_kes_h_);
+  x[kSoilP + j] = pl;
+  x[kSoilU + j] = sv - pl;
 }
 
 // The whole state at theta in [0, 1] of the step (x0, k0 = f(x0)) -> (x1, k1 = f(x1)) of width h from t0, on its
@@ -436,15 +443,7 @@ void Simulator::dense_state(const State &x0, const State &k0, const State &x1, c
         road_.enveloped2(t0 + th * h, drum_window_s_, inv_drum_window_, in.q_drum_m, in.qd_drum_mps);
         have_in = true;
       }
-      const double tau = th * h;
-      double ez, p1, p2, p3;
-      phi_functions(-soil_lam_ * tau, &ez, &p1, &p2, &p3);
-      const double v = ez * ld[j].v0 + tau * p1 * ld[j].n0 + tau * th * p2 * (ld[j].n1 - ld[j].n0);
-      const double sv = x[kSoilU + j] + x[kSoilP + j];
-      const double dd = in.qd_drum_mps[j] - (x[kVel + kZd] + model_.layout().y_soil_m[j] * x[kVel + kThD]);
-      const double pl = (v + soil_eps_ces_ * dd + soil_kes_h_ * sv) / (soil_kps_h_ + soil_kes_h_);
-      x[kSoilP + j] = pl;
-      x[kSoilU + j] = sv - pl;
+      dense_loading(ld[j], th, h, in, j, &x);
     }
   }
 }
