@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 
 #include "conservative.h"
 #include "simulator.h"
@@ -38,33 +39,37 @@ TEST(Energy, ConservedWithoutDampingOver10s) {  // the reference RK4, h = 2e-4 s
   for (Seat seat : {Seat::PS, Seat::PS_QZSS}) EXPECT_LT(worst_energy_drift("rk4", seat), 1e-6) << seat_name(seat);
 }
 
-TEST(Energy, Etd3OnTheControlGridWithinRk3sAnalyticDissipation) {
-  // Without the massless soil elements ETD3RK (the default) is Kutta's RK3 at h = 1 ms. For an undamped mode
-  // of frequency w it keeps |R(i w h)|^2 = 1 - (wh)^4/12 + (wh)^6/36 of the mode's energy per step (R(z) = 1 + z
-  // + z^2/2 + z^3/6): over 10 s at most 10^4 ((wh)^4/12 - (wh)^6/36) for the fastest linearised mode (17.57 Hz,
-  // test Modes), 0.12 of the oscillation energy - a numerical damping ratio (wh)^3/24 = 5.6e-5 of that mode.
-  const double y = 2.0 * M_PI * 17.57 * 1e-3;
-  const double bound = 1e4 * (std::pow(y, 4) / 12.0 - std::pow(y, 6) / 36.0);
-  for (Seat seat : {Seat::PS, Seat::PS_QZSS}) {
-    const double d = worst_energy_drift("etdrk3", seat);
-    EXPECT_LT(d, bound) << seat_name(seat);
-    EXPECT_GT(d, 1e-5) << seat_name(seat) << ": the test would not see a dissipative step";
+namespace {
+// 1 - |R(i y)|^2: the energy an explicit RK of order p (p stages, p <= 4) takes from an undamped mode per step,
+// R(z) = sum_k<=p z^k/k! its stability polynomial, y = w h.
+double rk_energy_loss_per_step(int order, double y) {
+  std::complex<double> term(1.0, 0.0), R(0.0, 0.0);
+  for (int k = 0; k <= order; ++k) {
+    R += term;
+    term *= std::complex<double>(0.0, y) / static_cast<double>(k + 1);
   }
+  return 1.0 - std::norm(R);
 }
 
-TEST(Energy, EtdOnTheControlGridWithinRk4sAnalyticDissipation) {
-  // Without the massless soil elements ETDRK4 is classic RK4 at h = 1 ms. For an undamped mode of
-  // frequency w it keeps |R(i w h)|^2 = 1 - (wh)^6/72 + (wh)^8/576 of the mode's energy per step (RK4's
-  // stability polynomial): over 10 s at most 10^4 (wh)^6/72 for the fastest linearised mode (17.57 Hz, test
-  // Modes), 2.5e-4 of the oscillation energy.
-  const double y = 2.0 * M_PI * 17.57 * 1e-3;
-  const double bound = 1e4 * (std::pow(y, 6) / 72.0 - std::pow(y, 8) / 576.0);
+// Without the massless soil elements an ETD integrator is its L = 0 scheme at h = 1 ms: over 10 s it loses at
+// most 10^4 (1 - |R(i w h)|^2) of the oscillation energy, w the fastest linearised mode (17.57 Hz, test Modes);
+// `at_least`: the loss a dissipative step must show (else the test could not see one).
+void expect_within_rk_dissipation(const char *integrator, int order, double at_least) {
+  const double bound = 1e4 * rk_energy_loss_per_step(order, 2.0 * M_PI * 17.57 * 1e-3);
   for (Seat seat : {Seat::PS, Seat::PS_QZSS}) {
-    const double d = worst_energy_drift("etdrk4", seat);
-    EXPECT_LT(d, bound) << seat_name(seat);
-    EXPECT_GT(d, 1e-7) << seat_name(seat) << ": the test would not see a dissipative step";
+    const double d = worst_energy_drift(integrator, seat);
+    EXPECT_LT(d, bound) << integrator << " " << seat_name(seat);
+    EXPECT_GT(d, at_least) << integrator << " " << seat_name(seat) << ": the test would not see a dissipative step";
   }
 }
+}  // namespace
+
+// ETD3RK (the default) is Kutta's RK3 there: 1 - |R|^2 = (wh)^4/12 - (wh)^6/36, 0.12 of the oscillation energy
+// over 10 s (a numerical damping ratio (wh)^3/24 = 5.6e-5 of that mode).
+TEST(Energy, Etd3OnTheControlGridWithinRk3sAnalyticDissipation) { expect_within_rk_dissipation("etdrk3", 3, 1e-5); }
+
+// ETDRK4 is classic RK4 there: 1 - |R|^2 = (wh)^6/72 - (wh)^8/576, 2.5e-4 over 10 s.
+TEST(Energy, EtdOnTheControlGridWithinRk4sAnalyticDissipation) { expect_within_rk_dissipation("etdrk4", 4, 1e-7); }
 
 TEST(Energy, DampingDissipates) {  // the same start with the paper's damping loses energy
   Params P = make_params({{"drum_soil.model", "elastic"}, {"wheel_soil.enabled", "false"},
