@@ -382,39 +382,59 @@ void Simulator::etd(const State &x0, const State &k1, double t0, double h, int j
   }
 }
 
+namespace {
+/// Cubic Hermite weights at theta in [0, 1] of a step of width h: x(theta) = h00 x0 + h10 f0 + h01 x1 + h11 f1.
+struct Hermite {
+  double h00, h10, h01, h11;
+  Hermite(double th, double h) {
+    const double t2 = th * th, t3 = t2 * th;
+    h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+    h10 = (t3 - 2.0 * t2 + th) * h;
+    h01 = 3.0 * t2 - 2.0 * t3;
+    h11 = (t3 - t2) * h;
+  }
+  double at(const State &x0, const State &f0, const State &x1, const State &f1, int c) const {
+    return h00 * x0[c] + h10 * f0[c] + h01 * x1[c] + h11 * f1[c];
+  }
+};
+}  // namespace
+
 // Event function e of the drum half at theta in [0, 1] of the step (x0, k0 = f(x0)) -> (x1, k1 = f(x1)) of
-// width h from t0, on its dense output [N5]: cubic Hermite for the drum's heave, roll, their rates and the
-// soil set p; in a hop the surface's exact recovery u0 exp(-kappa t); on the loading branch (`ld` given)
-// the stiff coordinate v by its exponential with N linear in time, v(tau) = e^(L tau) v0 + tau phi1(L tau) N0
-// + tau^2/h phi2(L tau) (N1 - N0), and s = p + u by the cubic Hermite; the drum road at that time.
+// width h from t0, on its dense output [N5]: the cubic Hermite of the drum's heave, roll, their rates and the
+// half's soil states, corrected by dense_soil() (`ld`: the half is on its loading branch); the drum road at
+// that time.
 double Simulator::dense_event(const State &x0, const State &k0, const State &x1, const State &k1, double t0,
                               double h, double th, int e, const DenseLoad *ld) const {
   const int half = e < 2 ? e : e - 2;
-  const double t2 = th * th, t3 = t2 * th;
-  const double h00 = 2.0 * t3 - 3.0 * t2 + 1.0, h10 = (t3 - 2.0 * t2 + th) * h, h01 = 3.0 * t2 - 2.0 * t3,
-               h11 = (t3 - t2) * h;
+  const Hermite w(th, h);
   State xi;
   for (const int c : {int{kZd}, int{kThD}, kVel + kZd, kVel + kThD, kSoilU + half, kSoilP + half})
-    xi[c] = h00 * x0[c] + h10 * k0[c] + h01 * x1[c] + h11 * k1[c];
-  if (ph_[half] == SoilPhase::Hop) xi[kSoilU + half] = x0[kSoilU + half] * std::exp(-soil_kappa_ * th * h);
+    xi[c] = w.at(x0, k0, x1, k1, c);
   Model::Inputs in;
   road_.enveloped2(t0 + th * h, drum_window_s_, inv_drum_window_, in.q_drum_m, in.qd_drum_mps);
-  if (ld) dense_loading(*ld, th, h, in, half, &xi);
+  dense_soil(x0, th, h, in, half, ld, &xi);
   if (e < 2) return model_.contact_event(xi, in, e, ph_[e]);
   const double g = model_.load_margin(xi, in, half);
   return load_[half] ? -g : g;
 }
 
-// A loading half's soil states at theta of the step on the dense output [N5], given the Hermite values of the
-// drum's rates and of u + p (= s) in *xi and the drum road rate in `in`: v(tau) = e^(-lam tau) v0 + tau
-// phi1(-lam tau) N0 + tau^2/h phi2(-lam tau) (N1 - N0), then (v, s) -> (u, p) as in etd()'s put().
-void Simulator::dense_loading(const DenseLoad &ld, double th, double h, const Model::Inputs &in, int j,
-                              State *xi) const {
+// Drum half j's soil states at theta of the step on the dense output [N5], over the Hermite values in *xi:
+// in a hop the surface by its exact recovery u0 exp(-kappa t); on the loading branch (ld given; needs the
+// Hermite drum rates and u + p = s in *xi and the drum road rate in `in`) the stiff coordinate by its
+// exponential with N linear over the step, v(tau) = e^(-lam tau) v0 + tau phi1(-lam tau) N0 + tau^2/h
+// phi2(-lam tau) (N1 - N0), then (v, s) -> (u, p) as in etd()'s put(); unloading: the Hermite values stay.
+void Simulator::dense_soil(const State &x0, double th, double h, const Model::Inputs &in, int j,
+                           const DenseLoad *ld, State *xi) const {
   State &x = *xi;
+  if (ph_[j] == SoilPhase::Hop) {
+    x[kSoilU + j] = x0[kSoilU + j] * std::exp(-soil_kappa_ * th * h);
+    return;
+  }
+  if (!ld) return;
   const double tau = th * h;
   double ez, p1, p2, p3;
   phi_functions(-soil_lam_ * tau, &ez, &p1, &p2, &p3);
-  const double v = ez * ld.v0 + tau * p1 * ld.n0 + tau * th * p2 * (ld.n1 - ld.n0);
+  const double v = ez * ld->v0 + tau * p1 * ld->n0 + tau * th * p2 * (ld->n1 - ld->n0);
   const double sv = x[kSoilU + j] + x[kSoilP + j];  // Hermite of u + p = Hermite of s
   const double dd = in.qd_drum_mps[j] - (x[kVel + kZd] + model_.layout().y_soil_m[j] * x[kVel + kThD]);
   const double pl = (v + soil_eps_ces_ * dd + soil_kes_h_ * sv) / (soil_kps_h_ + soil_kes_h_);
@@ -423,29 +443,19 @@ void Simulator::dense_loading(const DenseLoad &ld, double th, double h, const Mo
 }
 
 // The whole state at theta in [0, 1] of the step (x0, k0 = f(x0)) -> (x1, k1 = f(x1)) of width h from t0, on its
-// dense output [N5]: the cubic Hermite of every state; a hop half's surface by its exact recovery u0 exp(-kappa
-// t); a loading half's stiff coordinate v by its exponential (ld[half], as in dense_event()) and s = p + u by the
-// Hermite. Error O(h^4), the order of the step's own local error.
+// dense output [N5]: the cubic Hermite of every state, each half's soil corrected by dense_soil() (ld[j]: its
+// loading-branch ends). Error O(h^4), the order of the step's own local error.
 void Simulator::dense_state(const State &x0, const State &k0, const State &x1, const State &k1, double t0,
                             double h, double th, const DenseLoad ld[2], State *xi) const {
-  const double t2 = th * th, t3 = t2 * th;
-  const double h00 = 2.0 * t3 - 3.0 * t2 + 1.0, h10 = (t3 - 2.0 * t2 + th) * h, h01 = 3.0 * t2 - 2.0 * t3,
-               h11 = (t3 - t2) * h;
+  const Hermite w(th, h);
   State &x = *xi;
-  for (int c = 0; c < kNState; ++c) x[c] = h00 * x0[c] + h10 * k0[c] + h01 * x1[c] + h11 * k1[c];
-  Model::Inputs in;
-  bool have_in = false;
-  for (int j = 0; j < 2; ++j) {
-    if (ph_[j] == SoilPhase::Hop) {
-      x[kSoilU + j] = x0[kSoilU + j] * std::exp(-soil_kappa_ * th * h);
-    } else if (load_[j]) {
-      if (!have_in) {
-        road_.enveloped2(t0 + th * h, drum_window_s_, inv_drum_window_, in.q_drum_m, in.qd_drum_mps);
-        have_in = true;
-      }
-      dense_loading(ld[j], th, h, in, j, &x);
-    }
-  }
+  for (int c = 0; c < kNState; ++c) x[c] = w.at(x0, k0, x1, k1, c);
+  bool loading[2];
+  for (int j = 0; j < 2; ++j) loading[j] = ph_[j] == SoilPhase::Contact && load_[j];
+  Model::Inputs in{};
+  if (loading[0] || loading[1])
+    road_.enveloped2(t0 + th * h, drum_window_s_, inv_drum_window_, in.q_drum_m, in.qd_drum_mps);
+  for (int j = 0; j < 2; ++j) dense_soil(x0, th, h, in, j, loading[j] ? &ld[j] : nullptr, &x);
 }
 
 // Regular sub-step i (0 .. n_sub - 1) of the current millisecond, with the drum-soil contact events
@@ -515,13 +525,12 @@ void Simulator::advance(int i) {
       // the exponential integrators locate every switch on the step's dense output [N5]: cubic Hermite of
       // (x0, k1, x1, f(x1)) for the drum and the soil, in a hop the exact recovery u = u0 exp(-kappa t) of
       // the surface, on the loading branch the stiff coordinate's exponential; only the drum road is evaluated.
-      const bool on_dense = dense;
-      if (on_dense && !have_f1) {
+      if (dense && !have_f1) {
         m.deriv(x1, inputs_ref(t + rem, -1), ph_, &f1, nullptr, load_);
         have_f1 = true;
       }
       const bool loading = ph_[half] == SoilPhase::Contact && load_[half];
-      if (on_dense && loading) dense_load(half);
+      if (dense && loading) dense_load(half);
       auto g_dense = [&](double th) { return dense_event(*xp, *k1p, x1, f1, t, rem, th, j, loading ? &ld[half] : nullptr); };
       // Illinois regula falsi on theta in [0, 1]: g(theta) = g(step(x, t, theta*rem)), or g of the dense
       // output; g(0) <= 0 by the phase invariant (clipped against round-off). The branch switch is
@@ -536,7 +545,7 @@ void Simulator::advance(int i) {
         if (!(c > a && c < bb)) c = 0.5 * (a + bb);
         State xc;
         double fc;
-        if (on_dense) {
+        if (dense) {
           fc = g_dense(c);
         } else {
           step(*xp, *k1p, t, c * rem, -1, -1, &xc);
@@ -546,7 +555,7 @@ void Simulator::advance(int i) {
         if (fc > 0.0) {
           bb = c;
           fb = fc;
-          if (!on_dense) {
+          if (!dense) {
             xbb = xc;
             have_xbb = true;
           }

@@ -131,7 +131,8 @@ class Simulator {
   };
   double dense_event(const State &x0, const State &k0, const State &x1, const State &k1, double t0, double h,
                      double th, int e, const DenseLoad *ld) const;
-  void dense_loading(const DenseLoad &ld, double th, double h, const Model::Inputs &in, int j, State *xi) const;
+  void dense_soil(const State &x0, double th, double h, const Model::Inputs &in, int j, const DenseLoad *ld,
+                  State *xi) const;
   void dense_state(const State &x0, const State &k0, const State &x1, const State &k1, double t0, double h,
                    double th, const DenseLoad ld[2], State *xi) const;
   double soil_v(const State &x, const Model::Inputs &in, int j) const;
