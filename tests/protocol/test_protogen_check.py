@@ -1,7 +1,7 @@
 """`tools/protogen --check` fails when any generated file is stale, on a copy of the generator's inputs and
 outputs (the checked-in tree is never touched): each generated file of the plant's output record edited by
 hand, and the record's source edited without regenerating, are reported by name with exit 1; a bad record
-source is one line with exit 2; regenerating the copy makes it pass again."""
+source and an unknown option are one line with exit 2; regenerating the copy makes it pass again."""
 import shutil
 import subprocess
 import sys
@@ -13,6 +13,7 @@ ROOT = Path(__file__).resolve().parents[2]
 RECORD_OUTPUTS = ["firmware/protocol/seat_plant.lcm", "plant_sim/src/plant_record.h",
                   "analysis/src/roller_seat_analysis/plant_record.py"]
 COPY = ["tools/protogen", "firmware/protocol", "firmware/port/host/sil_step.lcm", "plant_sim/plant_record.toml",
+        "analysis/src/roller_seat_analysis/__init__.py", "analysis/src/roller_seat_analysis/cli_parser.py",
         *RECORD_OUTPUTS[1:]]
 
 
@@ -77,3 +78,10 @@ def test_bad_record_source_is_one_line_exit_2(tree, edit, word):
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1 and "plant_sim/plant_record.toml" in r.stderr and word in r.stderr, r.stderr
     assert {rel: (tree / rel).read_text() for rel in RECORD_OUTPUTS} == before
+
+
+def test_unknown_option_is_one_line(tree):
+    r = protogen(tree, "--chek")
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1, r.stderr
+    assert lines[0] == "protogen: error: unrecognized arguments: --chek (see protogen --help)"

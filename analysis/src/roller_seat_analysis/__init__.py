@@ -29,6 +29,8 @@ report
     HTML report with embedded PNG plots.
 cli
     The ``seat-analysis`` command line.
+cli_parser
+    The one argument parser of every command line (bad input: one line, exit 2).
 """
 
 __version__ = "0.1.0"

@@ -11,6 +11,7 @@ import os
 import sys
 
 from roller_seat_analysis import __version__, logs
+from roller_seat_analysis.cli_parser import Parser
 from roller_seat_analysis.constants import PSD_BAND_HZ
 
 # scipy/matplotlib load lazily (inside the commands): `--help`, `--version` and argument errors stay fast.
@@ -18,14 +19,6 @@ WEIGHTING_NAMES = ("Wd", "Wf", "Wk")        # = sorted(roller_seat_analysis.iso2
 EU_ACTION_VALUE_MPS2, EU_LIMIT_VALUE_MPS2 = 0.5, 1.15   # = roller_seat_analysis.iso2631's, checked by a test
 
 PROG = "seat-analysis"
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse with a one-line error message (exit 2)."""
-
-    def error(self, message):  # noqa: D102
-        sys.stderr.write(f"{PROG}: error: {message} (see {self.prog} --help)\n")
-        sys.exit(2)
 
 
 def _positive(text: str) -> float:
@@ -79,7 +72,7 @@ def _common(p: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (subcommands summary, compare, check, report)."""
-    ap = _Parser(prog=PROG, description="ISO 2631-1 ride-comfort metrics, PSD and reports from plant/SIL logs "
+    ap = Parser(prog=PROG, description="ISO 2631-1 ride-comfort metrics, PSD and reports from plant/SIL logs "
                                         "(plant CSV; LCM eventlog with the plant state) and field logs (any CSV "
                                         "with named columns, ASAM MDF4). Every output names the columns or "
                                         "channel used.",
@@ -87,7 +80,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "naming the file, line or option)",
                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
-    sub = ap.add_subparsers(dest="cmd", required=True, parser_class=_Parser)
+    sub = ap.add_subparsers(dest="cmd", required=True, parser_class=Parser)
 
     p = sub.add_parser("summary", help="a table of metrics per log")
     p.add_argument("logs", nargs="+", metavar="LOG")

@@ -9,23 +9,12 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 from pathlib import Path
 
+from roller_seat_analysis.cli_parser import Parser  # noqa: F401  (the spec tools' parser: cli_options.Parser)
 from roller_seat_analysis.experiment import paths
 
 
-class Parser(argparse.ArgumentParser):
-    """argparse with a one-line error ``PROG: error: MESSAGE (see PROG --help)`` and exit status 2."""
-
-    def error(self, message):  # noqa: D102
-        sys.stderr.write(f"{self.prog}: error: {message} (see {self.prog} --help)\n")
-        sys.exit(2)
-
-    def fail(self, problem) -> int:
-        """Print ``PROG: PROBLEM`` (one line) on stderr; returns the exit status 2 of bad input."""
-        sys.stderr.write(f"{self.prog}: {problem}\n")
-        return 2
 
 
 def add_shared(ap: argparse.ArgumentParser, *, out_help: str = "output folder", out_default: str | None = None,

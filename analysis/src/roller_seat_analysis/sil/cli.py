@@ -58,20 +58,13 @@ import subprocess
 import sys
 import time
 
+from roller_seat_analysis.cli_parser import Parser
 from roller_seat_analysis.constants import SEMI_ACTIVE
 from roller_seat_analysis.sil import timer as sil_timer
 from roller_seat_analysis.sil.procs import (LCM_GROUP, _on_signal, find_build, free_lcm_port,
                                             lcm_loopback_multicast, stop_all)
 from roller_seat_analysis.sil.result import a_w_of, one_line, remove_partial
 from roller_seat_analysis.sil.run import run_inner, run_vcan
-
-class OneLineParser(argparse.ArgumentParser):
-    """argparse with its errors as one line (the option and the problem), exit 2."""
-
-    def error(self, message):
-        sys.stderr.write(f"sil: {message} (see --help)\n")
-        sys.exit(2)
-
 
 def check_inject(a, build):
     """One line why the --inject spec is invalid ("" = valid), by the parser of the run (seat_ecu_sil)."""
@@ -105,7 +98,7 @@ def check_plant_args(a, build):
 def parser():
     """The ``tools/sil`` argument parser (the hidden ``--inner``, ``--ecu-arg``, ``--ecu-bin`` are for the vcan
     guest and the tests)."""
-    ap = OneLineParser(prog="sil", description=__doc__.split("\n")[0],
+    ap = Parser(prog="sil", description=__doc__.split("\n")[0],
                        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("--bus", required=True, help="lcm | lcm:URL | vcan | socketcan:IFACE")
     ap.add_argument("--seat", required=True, choices=SEMI_ACTIVE,
