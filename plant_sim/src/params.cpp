@@ -26,6 +26,16 @@ const char *integrator_name(Integrator i) {
 
 namespace {
 
+/// "etdrk3|etdrk4|rk4": the spellings of kIntegrators joined (the allowed values in error messages).
+const char *integrator_choices() {
+  static const std::string s = [] {
+    std::string r;
+    for (Integrator i : kIntegrators) r += (r.empty() ? "" : "|") + std::string(integrator_name(i));
+    return r;
+  }();
+  return s.c_str();
+}
+
 enum class Type { Num, Int, Bool, Str, NumArray, IntArray };
 
 struct KeyDef {
@@ -43,7 +53,7 @@ const std::vector<KeyDef> &schema() {
   static const std::vector<KeyDef> s = {
       {"sim.duration_s", Type::Num, 0.001, 36000.0, "s", false},
       {"sim.step_s", Type::Num, 1e-6, 1e-3, "s", false},
-      {"sim.integrator", Type::Str, 0, 0, "etdrk3|etdrk4|rk4", false},
+      {"sim.integrator", Type::Str, 0, 0, integrator_choices(), false},
       {"sim.speed_mps", Type::Num, 0.1, 10.0, "m/s", false},
       {"sim.seed", Type::Int, 0, 9.0e15, "", false},
       {"sim.gravity_mps2", Type::Num, 0.0, 20.0, "m/s^2", false},
@@ -467,7 +477,7 @@ Params ParamLoader::build() const {
   {
     const std::string m = str("sim.integrator");
     bool known = false;
-    for (Integrator i : {Integrator::Etdrk3, Integrator::Etdrk4, Integrator::Rk4})
+    for (Integrator i : kIntegrators)
       if (m == integrator_name(i)) {
         p.sim.integrator = i;
         known = true;

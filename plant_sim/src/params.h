@@ -20,6 +20,8 @@ struct InputError : std::runtime_error {
 /// (Cox-Matthews ETD3RK, the default, or ETDRK4; exact for the stiff massless soil elements) on the 1 ms
 /// control grid.
 enum class Integrator { Rk4, Etdrk4, Etdrk3 };
+/// Every integrator, the default first (the allowed values of sim.integrator, in this order).
+inline constexpr Integrator kIntegrators[] = {Integrator::Etdrk3, Integrator::Etdrk4, Integrator::Rk4};
 /// The sim.integrator spelling of `i` ("rk4", "etdrk4", "etdrk3").
 const char *integrator_name(Integrator i);
 struct SimParams {
