@@ -367,11 +367,14 @@ def _iter_csv(p, names, header_line, want, rel_tol, block_bytes, acc=None):
 
     # A Python file object as the source: with a path, pyarrow's read-ahead grows with the file (~300 MB pool
     # for a 1-hour log); through a file object its pool stays at a few MB (tools/bench analysis).
+    # use_threads=False: no read-ahead tasks on pyarrow's thread pool. Such tasks reading a Python file object
+    # can still be running when the interpreter shuts down, which aborts or hangs the process after its work
+    # is done (apache/arrow issues 43604 and 50482).
     fh = open(p, "rb")
     try:
         reader = pacsv.open_csv(
             fh,
-            read_options=pacsv.ReadOptions(skip_rows=header_line - 1, block_size=block_bytes),
+            read_options=pacsv.ReadOptions(skip_rows=header_line - 1, block_size=block_bytes, use_threads=False),
             convert_options=pacsv.ConvertOptions(column_types={c: pa.float64() for c in want},
                                                  include_columns=want, strings_can_be_null=False),
         )
