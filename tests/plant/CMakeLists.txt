@@ -25,9 +25,9 @@ set_tests_properties(Plant.CalibratedEnvelope.NoFig10RunDiverges PROPERTIES LABE
                      SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 # ETD3RK (the default) and ETDRK4 against the reference RK4 with the analysis package's metrics (MODEL.md N5):
-# the N3 cases (8 runs of 10 s) and, label long, the paper point and the calibrated profile, each over 10 seeds
-# x 600 s per seat (80 runs each, two at a time; not registered under the sanitizers, whose instrumented plant
-# is many times slower).
+# the N3 cases (8 runs of 10 s) and, label long, the paper point over 40 seeds x 600 s per seat (320 runs) and
+# the calibrated profile over 10 seeds x 600 s per seat (80 runs), two runs at a time (not registered under the
+# sanitizers, whose instrumented plant is many times slower).
 if(TARGET roller_plant)
   add_test(NAME Plant.IntegratorN3Cases
            COMMAND ${SEAT_PYTHON} -m pytest -q -s -p no:cacheprovider
@@ -44,7 +44,7 @@ if(TARGET roller_plant)
              COMMAND ${SEAT_PYTHON} -m pytest -q -s -p no:cacheprovider
                      ${CMAKE_CURRENT_SOURCE_DIR}/ctest_integrator_accuracy.py -k paper_point)
     set_tests_properties(Plant.IntegratorPaperPoint PROPERTIES
-      ENVIRONMENT "SEAT_PLANT=$<TARGET_FILE:roller_plant>" TIMEOUT 900 RUN_SERIAL TRUE PROCESSORS 2
+      ENVIRONMENT "SEAT_PLANT=$<TARGET_FILE:roller_plant>" TIMEOUT 2400 RUN_SERIAL TRUE PROCESSORS 2
       LABELS "plant;long")
     # The same paired comparison in the calibrated profile (--profile calibrated, MODEL.md N5 and K).
     add_test(NAME Plant.IntegratorCalibrated

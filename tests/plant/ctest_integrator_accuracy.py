@@ -1,7 +1,7 @@
 """Accuracy of the default integrator (ETD3RK on the 1 ms grid) against the reference (RK4, h = 2e-4 s).
 
 MODEL.md N5. Both runs of a pair use the same seed (the same road); the metrics are the analysis
-package's (ISO 2631-1 Wk a_w and VDV, Welch PSD peak in 0.5-4 Hz), computed from the plant CSVs.
+package's (ISO 2631-1 Wk a_w and VDV, Welch PSD peak in 0.5-4 Hz), computed from the plant records (.npy).
 
 * ``test_n3_cases``: away from chaos (MODEL.md N3: eps = 0.9 soil, 30 kN exciter, roads C and D, 10 s
   records, the float controller, as the RK4 step-convergence test) the trajectories converge, so a_w and
@@ -9,17 +9,20 @@ package's (ISO 2631-1 Wk a_w and VDV, Welch PSD peak in 0.5-4 Hz), computed from
   on road D, where the drum hops 20 % of the time, drift apart: at 60 s RK4's own h vs h/2 differs by 0.2 %
   there, MODEL.md N5.)
 * ``test_paper_point``: at the paper's point the drum is chaotic, so single records differ by the
-  chaotic spread. Over 10 seeds x 600 s per seat the mean a_w, VDV and PSD peak of the two integrators
+  chaotic spread. Over 40 seeds x 600 s per seat the mean a_w, VDV and PSD peak of the two integrators
   are compared through the paired difference and its standard error (sd of the per-seed differences /
-  sqrt 10). The table and the count of comparisons with |diff| >= 2 se are printed; the test fails when a
-  difference exceeds the Bonferroni bound of the 12 comparisons (``family_bound``: 3.8 se), which an
-  unbiased integrator passes with probability 95 %. ctest label ``long`` (80 runs of 600 s, two at a time).
+  sqrt 40). The table and the count of comparisons with |diff| >= 2 se are printed; the test fails when a
+  difference exceeds the Bonferroni bound of the 12 comparisons (``family_bound``: 3.04 se for 40 seeds),
+  which an unbiased integrator passes with probability 95 %. (The single-comparison 2 se is the table's
+  reading, not the verdict: an unbiased integrator has all 12 below 2 se only about half the time, so such a
+  test would fail by chance on any change of the plant's bits.) ctest label ``long`` (320 runs of 600 s, two
+  at a time).
 * ``test_calibrated``: the same paired comparison in the calibrated profile (``--profile calibrated``,
   MODEL.md section K: road class C, drum and tyre enveloping, seat end stops, damper lag 6.5 ms), 10 seeds
   x 600 s per seat. There the seat's response is not chaotic: the paired differences are about 5e-4 of
   the seed spread (<= 0.0010 % of the mean) and their standard error resolves that systematic truncation
   difference (a_w about 13 se). A comparison fails when it exceeds both the Bonferroni bound and the N3
-  bound, 0.1 % of the reference's mean. ctest label ``long`` (80 runs of 600 s, as ``test_paper_point``).
+  bound, 0.1 % of the reference's mean. ctest label ``long`` (80 runs of 600 s, two at a time).
 
 Named ``ctest_*`` so that the top-level pytest run does not collect them: ctest passes the plant of
 this build in SEAT_PLANT. ``python ctest_integrator_accuracy.py [--seeds N] [--record S] [--profile P]``
@@ -45,8 +48,9 @@ SEATS = ["ps", "sas", "ps_qzss", "sas_qzss"]
 
 
 def metrics(path):
-    """a_w (m/s^2), VDV (m/s^1.75) and the 0.5-4 Hz PSD peak ((m/s^2)^2/Hz) of a plant CSV's seat signal."""
-    acc = np.loadtxt(path, delimiter=",", skiprows=1, usecols=(1,))
+    """a_w (m/s^2), VDV (m/s^1.75) and the 0.5-4 Hz PSD peak ((m/s^2)^2/Hz) of the seat signal of a plant
+    record written as .npy (the same doubles as its CSV, bit for bit: ctest_npy_output.py)."""
+    acc = np.load(path)["seat_acc_mps2"]
     f, pxx = spectral.psd(acc, FS_HZ, resolution_hz=0.1)
     _, peak = spectral.peak(f, pxx, band=(0.5, 4.0))
     return {"a_w": float(iso2631.a_w(acc, FS_HZ)), "vdv": float(iso2631.vdv(acc, FS_HZ)), "psd_peak": float(peak)}
@@ -56,7 +60,7 @@ def run(tmp, seat, integrator, duration_s, seed=1, extra=(), controller="firmwar
     """Metrics of one plant run (sas seats with `controller`; firmware is the experiment's default).
     `integrator` is ``etdrk3``, ``etdrk4``, ``rk4`` or ``rk4:STEP_S``."""
     name, _, step = integrator.partition(":")
-    out = Path(tmp) / f"{seat}_{name}_{step}_{seed}.csv"
+    out = Path(tmp) / f"{seat}_{name}_{step}_{seed}.npy"
     cmd = [PLANT, "--seat", seat, "--duration", str(duration_s), "--seed", str(seed),
            "--set", f"sim.integrator={name}", "--out", str(out), *extra]
     if step:
@@ -153,7 +157,7 @@ def check_paired(tmp, seeds, record_s, profile, rel_tol=None):
 
 
 def test_paper_point(tmp_path):
-    check_paired(tmp_path, 10, 600.0, "paper")
+    check_paired(tmp_path, 40, 600.0, "paper")
 
 
 def test_calibrated(tmp_path):
