@@ -31,8 +31,34 @@ add_library(plant_core STATIC
 target_include_directories(plant_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(plant_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus fuzzy_ref)
 # The physics is always optimised (also in the Debug/ASan builds) so the verification suite stays fast.
-# -O3 (not -ffast-math, no -march): IEEE operations unchanged, the CSVs are bit-identical to -O2 (checked).
-target_compile_options(plant_core PRIVATE -O3 -fno-math-errno)
+# -O3 (not -ffast-math): IEEE operations unchanged, the CSVs are bit-identical to -O2 (checked). Never a fused
+# multiply-add (-ffp-contract=off): an FMA rounds once where a multiply and an add round twice, so it would
+# change the doubles between builds and machines.
+target_compile_options(plant_core PRIVATE -O3 -fno-math-errno -ffp-contract=off)
+# Release code generation (MODEL.md N5, speed): AVX2 vectors, still without FMA (-mno-fma), when the build
+# host runs AVX2 (SEAT_PLANT_AVX2), and link-time optimisation of the plant with the firmware it links (the
+# derivative inlined into the integrator's stages, the ECU into the controller). The other presets keep the
+# x86-64 baseline (SSE2) without LTO; tests/plant/test_builds_bit_identical.py holds the two to the same bits.
+include(CheckCXXSourceRuns)
+set(CMAKE_REQUIRED_FLAGS "-mavx2 -mno-fma")
+check_cxx_source_runs([=[
+#include <immintrin.h>
+int main() {
+  __builtin_cpu_init();
+  if (!__builtin_cpu_supports("avx2")) return 1;
+  volatile double in[4] = {1.0, 2.0, 3.0, 4.0};
+  double out[4];
+  _mm256_storeu_pd(out, _mm256_add_pd(_mm256_loadu_pd((const double *)in), _mm256_set1_pd(0.5)));
+  return out[3] == 4.5 ? 0 : 1;
+}]=] SEAT_HOST_RUNS_AVX2)
+unset(CMAKE_REQUIRED_FLAGS)
+option(SEAT_PLANT_AVX2 "Release plant with AVX2 vectors (no FMA); default: when the build host runs AVX2"
+       ${SEAT_HOST_RUNS_AVX2})
+include(CheckIPOSupported)
+check_ipo_supported(RESULT SEAT_PLANT_LTO LANGUAGES C CXX)
+set(_plant_avx2 $<AND:$<CONFIG:Release>,$<BOOL:${SEAT_PLANT_AVX2}>>)
+set(_plant_lto $<AND:$<CONFIG:Release>,$<BOOL:${SEAT_PLANT_LTO}>>)
+target_compile_options(plant_core PRIVATE $<${_plant_avx2}:-mavx2 -mno-fma>)
 # The firmware controller (seat_ecu_app), the bus controllers (src/controller_bus.cpp: the SIL transports
 # and the firmware fingerprint sent in HELLO).
 target_sources(plant_core PRIVATE src/controller_bus.cpp)
@@ -40,4 +66,15 @@ target_link_libraries(plant_core PUBLIC seat_protocol seat_ecu_app fuzzy_core se
 
 add_executable(roller_plant src/main.cpp)
 target_link_libraries(roller_plant PRIVATE plant_core CLI11::CLI11)
-target_compile_definitions(roller_plant PRIVATE PLANT_VERSION="${PROJECT_VERSION}+${_plant_git}")
+target_compile_definitions(roller_plant PRIVATE PLANT_VERSION="${PROJECT_VERSION}+${_plant_git}"
+                           PLANT_CODEGEN="$<IF:${_plant_avx2},avx2,sse2>$<${_plant_lto}:+lto>")
+if(SEAT_PLANT_LTO)
+  # the plant and the firmware it links, in the Release build only (INTERPROCEDURAL_OPTIMIZATION_RELEASE)
+  foreach(_t roller_plant plant_core seat_protocol seat_ecu_app fuzzy_core fuzzy_ref seat_sil_bus seat_sil_fw_id)
+    get_target_property(_real ${_t} ALIASED_TARGET)
+    if(_real)
+      set(_t ${_real})
+    endif()
+    set_property(TARGET ${_t} PROPERTY INTERPROCEDURAL_OPTIMIZATION_RELEASE ON)
+  endforeach()
+endif()

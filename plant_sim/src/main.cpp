@@ -32,6 +32,9 @@
 #ifndef PLANT_VERSION
 #define PLANT_VERSION "unknown"
 #endif
+#ifndef PLANT_CODEGEN
+#define PLANT_CODEGEN "sse2"  ///< the build's code generation: sse2|avx2, +lto (plant_sim/CMakeLists.txt)
+#endif
 
 namespace {
 
@@ -458,6 +461,7 @@ int main(int argc, char **argv) {
     << ",\n  \"status\": \"" << (res.ok ? "ok" : "diverged") << "\",\n  \"divergence\": \"" << json_escape(res.why)
     << "\",\n  \"rows\": " << res.rows << ",\n  \"sample_rate_hz\": 1000,\n  \"step_s\": " << sim->step_s()
     << ",\n  \"integrator\": \"" << plant::integrator_name(sim->integrator()) << "\""
+    << ",\n  \"codegen\": \"" << PLANT_CODEGEN << "\""
     << ",\n  \"wall_s\": " << wall << ",\n  \"config\": " << config_json << ",\n  \"controller_meta\": "
     << (ctrl ? ctrl->meta_json() : std::string("{}")) << ",\n  \"equilibrium\": {\"seat_Z_m\": " << eq.seat_Z_m
     << ", \"cab_mount_defl_m\": [" << eq.cab_mount_defl_m[0] << "," << eq.cab_mount_defl_m[1] << ","
