@@ -119,11 +119,13 @@ def print_table(rows, seeds, record_s, ref="rk4", new="etdrk3", profile="paper")
     where = "paper point" if profile == "paper" else f"{profile} profile"
     print(f"{where}, {seeds} seeds x {record_s:.0f} s per seat (mean +- standard error; diff = {new} - {ref}, "
           "paired)")
-    print(f"| seat | metric | {ref} | {new} | difference | |diff| / se | diff / {ref} |")
-    print("|---|---|---|---|---|---|---|")
+    # |diff| / se: against the paired standard error (the sd of the per-seed differences / sqrt n); the last
+    # column against the standard error of the difference of the two means, sqrt(se_ref^2 + se_new^2)
+    print(f"| seat | metric | {ref} | {new} | difference | |diff| / se | diff / {ref} | |diff| / se of the means |")
+    print("|---|---|---|---|---|---|---|---|")
     for (seat, k), (ma, sa, mb, sb, md, sd) in rows.items():
         print(f"| {seat} | {k} | {ma:.4f} ± {sa:.4f} | {mb:.4f} ± {sb:.4f} | {md:+.3g} ± {sd:.2g} | {abs(md) / sd:.2f} "
-              f"| {100 * md / ma:+.4f} % |")
+              f"| {100 * md / ma:+.4f} % | {abs(md) / math.hypot(sa, sb):.2g} |")
 
 
 def family_bound(n_seeds, n_comparisons, alpha=0.05):
