@@ -73,12 +73,12 @@ def _common(p: argparse.ArgumentParser) -> None:
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (subcommands summary, compare, check, report)."""
     ap = Parser(prog=PROG, description="ISO 2631-1 ride-comfort metrics, PSD and reports from plant/SIL logs "
-                                        "(plant CSV; LCM eventlog with the plant state) and field logs (any CSV "
-                                        "with named columns, ASAM MDF4). Every output names the columns or "
-                                        "channel used.",
-                 epilog="exit codes: 0 ok, 1 a `check` limit exceeded, 2 bad input or usage (one line on stderr "
-                        "naming the file, line or option)",
-                 formatter_class=argparse.RawDescriptionHelpFormatter)
+                                       "(plant CSV; LCM eventlog with the plant state) and field logs (any CSV "
+                                       "with named columns, ASAM MDF4). Every output names the columns or "
+                                       "channel used.",
+                epilog="exit codes: 0 ok, 1 a `check` limit exceeded, 2 bad input or usage (one line on stderr "
+                       "naming the file, line or option)",
+                formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = ap.add_subparsers(dest="cmd", required=True, parser_class=Parser)
 

@@ -15,8 +15,6 @@ from roller_seat_analysis.cli_parser import Parser  # noqa: F401  (the spec tool
 from roller_seat_analysis.experiment import paths
 
 
-
-
 def add_shared(ap: argparse.ArgumentParser, *, out_help: str = "output folder", out_default: str | None = None,
                out_aliases: tuple = (), workers: bool = True, workers_aliases: tuple = (), workers_default: int | None = None,
                scheduler: bool = True, plant: bool = True, progress: bool = True) -> None:

@@ -99,7 +99,7 @@ def parser():
     """The ``tools/sil`` argument parser (the hidden ``--inner``, ``--ecu-arg``, ``--ecu-bin`` are for the vcan
     guest and the tests)."""
     ap = Parser(prog="sil", description=__doc__.split("\n")[0],
-                       formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+                formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("--bus", required=True, help="lcm | lcm:URL | vcan | socketcan:IFACE")
     ap.add_argument("--seat", required=True, choices=SEMI_ACTIVE,
                     help="a semi-active seat (sas, sas_qzss): passive seats have no controller to put on the bus")
