@@ -6,7 +6,9 @@
 * each ISO 2631-1 §6.2.1 / §6.3.3 branch on hand numbers and on constructed signals (a sine: crest sqrt 2,
   a_w governs; an impulse train: VDV governs);
 * the 2002/44/EC hours against hand numbers;
-* the new keys in seat-analysis summary --json (plant record, field CSV) and in plant_metrics.
+* the new keys in seat-analysis summary --json (plant record, field CSV) and in plant_metrics;
+* ISO 2631-5 Annex C: R on hand numbers (one and two years), proportional to S_d, Table C.2 against Table C.1's
+  Weibull, the working life's ranges, R in the summary against the formula written out here.
 """
 import json
 import math
@@ -216,3 +218,64 @@ def test_a_streamed_record_longer_than_the_dc_window(tmp_path, write_csv):
     d.feed(seat)
     assert s.iso2631_5_dz_mps2 == pytest.approx(d.dz_mps2, rel=1e-9)
     assert s.iso2631_5_dz_mps2 == pytest.approx(exposure.iso2631_5_dz(seat, fs), rel=5e-3)   # 0.27 %
+
+
+# ISO 2631-5:2018 Annex C by hand (the constants as the module text cites them: 6.75 MPa, age slopes 0.052 /
+# 0.039 MPa per year, m_z 0.029 / 0.025, g 9.81, Weibull (1.613, 2.799) / (0.959, 3.709)).
+# One year from age 20, 240 days, S_d 0.5 MPa, male: 240^(1/6) = 2.492883, S_u - S_stat = 6.75 - 1.04 - 0.28449
+# = 5.42551 MPa, R = 0.5 x 2.492883 / 5.42551 = 0.229737.  Two years add age 21 (5.37351 MPa): 0.259134.
+# Female, one year: 6.75 - 0.78 - 0.24525 = 5.72475 MPa, R = 0.217729.
+@pytest.mark.parametrize("sex, years, r", [("male", 1, 0.229737), ("male", 2, 0.259134), ("female", 1, 0.217729)])
+def test_risk_factor_hand_numbers(sex, years, r):
+    career = exposure.Career(start_age_y=20, years=years, days_per_year=240)
+    assert exposure.risk_factor_R(0.5, sex, career) == pytest.approx(r, rel=1e-5)
+
+
+def test_risk_factor_is_proportional_to_the_stress_and_grows_with_age_and_years():
+    c = exposure.DEFAULT_CAREER
+    r1 = exposure.risk_factor_R(0.1, "male", c)
+    assert exposure.risk_factor_R(0.3, "male", c) == pytest.approx(3 * r1)
+    assert exposure.risk_factor_R(0.1, "male", exposure.Career(30, 40, 240)) > r1     # an older spine
+    assert exposure.risk_factor_R(0.1, "male", exposure.Career(20, 41, 240)) > r1     # one more year
+    assert exposure.risk_factor_R(0.0, "male", c) == 0.0
+    # a 64th of the days: N^(1/6) halves
+    assert exposure.risk_factor_R(0.1, "male", exposure.Career(20, 40, 3.75)) == pytest.approx(r1 / 2, rel=1e-12)
+
+
+def test_table_c2_is_the_weibull_of_table_c1():
+    """Table C.2's R values (10 / 50 / 90 %) against Formula C.5 with Table C.1's coefficients: two tables of
+    the source agree to within 0.4 percentage points."""
+    for sex, rs in exposure.TABLE_C2_R.items():
+        for r, p in zip(rs, (0.10, 0.50, 0.90)):
+            assert exposure.injury_probability(r, sex) == pytest.approx(p, abs=0.004), (sex, r)
+    assert exposure.injury_probability(0.0) == 0.0
+    assert exposure.injury_probability(1.613) == pytest.approx(1 - math.exp(-1))       # R = alpha
+
+
+@pytest.mark.parametrize("kw, text", [
+    ({"start_age_y": 14}, "start_age_y must be a number in \\[15, 65\\]"),
+    ({"years": 0}, "years must be a number in \\[1, 50\\]"),
+    ({"years": 2.5}, "whole number"),
+    ({"days_per_year": float("nan")}, "days_per_year"),
+    ({"start_age_y": 60, "years": 21}, "below 80"),
+])
+def test_career_out_of_range_is_refused(kw, text):
+    with pytest.raises(ValueError, match=text):
+        exposure.Career(**kw)
+
+
+def test_summary_reports_r_for_the_stated_career(tmp_path, write_csv, capsys):
+    t = np.arange(20000) / 1000.0
+    plant = write_csv(tmp_path / "run.csv", t, np.sin(2 * np.pi * 3.0 * t), 0.8 * np.sin(2 * np.pi * 3.0 * t))
+    assert cli.main(["summary", "--json", str(plant), "--career", "25:10:200"]) == 0
+    d = json.loads(capsys.readouterr().out)[0]
+    assert d["iso2631_5_career"] == "from age 25 for 10 years of 200 days"
+    # R from the summary's own S_d by the hand formula (male): S_d N^(1/6) [sum (S_u,i - S_stat)^-6]^(1/6)
+    margins = [6.75 - 0.052 * (25 + i) - 0.029 * 9.81 for i in range(10)]
+    r = d["iso2631_5_sd_male_MPa"] * 200 ** (1 / 6) * sum(m ** -6 for m in margins) ** (1 / 6)
+    assert d["iso2631_5_risk_R_male"] == pytest.approx(r, rel=1e-9)
+    assert d["iso2631_5_injury_p_male"] == pytest.approx(1 - math.exp(-(r / 1.613) ** 2.799), rel=1e-9)
+    assert d["iso2631_5_risk_R_female"] > 0
+    assert cli.main(["summary", str(plant), "--career", "20:55:240"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--career" in err and "[1, 50]" in err

@@ -13,6 +13,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 
+from seat_toolkit.analysis import exposure  # noqa: E402
 from seat_toolkit.experiment import optimize, recommend  # noqa: E402
 
 TAB2 = [4, 4, 3, 0, 0, 3, 2, 1, 0, 1, 3, 1, 0, 1, 2, 1, 0, 1, 2, 4, 0, 1, 1, 2, 4]  # paper Tab. 2, rows ec
@@ -31,7 +32,10 @@ def _exposure_hours(a_w_mps2, vdv_mps175, duration_s):
 
 
 EXPOSURE = types.SimpleNamespace(governing=_governing, exposure_hours=_exposure_hours, EU_ACTION_A8_MPS2=0.5,
-                                 EU_ACTION_VDV_MPS175=9.1)  # 2002/44/EC Art. 3(2) action values
+                                 EU_ACTION_VDV_MPS175=9.1,  # 2002/44/EC Art. 3(2) action values
+                                 # ISO 2631-5 Annex C: the module's (hand-checked in tests/analysis/test_exposure.py)
+                                 daily_dose=exposure.daily_dose, compressive_stress_MPa=exposure.compressive_stress_MPa,
+                                 risk_factor_R=exposure.risk_factor_R)
 
 
 def test_grid_points_are_the_fig10_grids():
@@ -169,6 +173,14 @@ def test_aggregate_by_hand():
         (3.0 + 2.0 + 2.0) / 3)
     assert sas["vdv_day_mps175"]["mean"] == pytest.approx(9.1 * 8 ** 0.25)
     assert sas["governing"] == "vdv" and sas["governing_reason"].startswith("VDV governs 3 of 6 runs")
+    # ISO 2631-5 Annex C at the worst point: D_z over 1 h as every 8 h day's dose (x 8^(1/6)), S_d = m_z D_zd,
+    # R = S_d 240^(1/6) [sum over ages 20-59 of (6.75 - S_age age - m_z 9.81)^-6]^(1/6); seed 1's worst D_z is 0.4
+    for sex, mz, slope in (("male", 0.029, 0.052), ("female", 0.025, 0.039)):
+        per_dz = mz * 8 ** (1 / 6) * 240 ** (1 / 6) * sum(
+            (6.75 - slope * a - mz * 9.81) ** -6 for a in range(20, 60)) ** (1 / 6)
+        r = ps[f"iso2631_5_risk_R_{sex}"]
+        assert r["mean"] == pytest.approx((0.4 + 0.1 + 0.1) / 3 * per_dz, rel=1e-9)
+        assert ps["by_seed"][f"iso2631_5_risk_R_{sex}"][1] == pytest.approx(0.4 * per_dz, rel=1e-9)
 
 
 def test_vdv_governs_the_ranking():

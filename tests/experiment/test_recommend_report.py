@@ -20,13 +20,17 @@ from seat_toolkit.experiment import recommend_report as rr  # noqa: E402
 ISSUE_COLUMNS = ("seat, controller, spec, spec_hash, a_w_mps2, vdv_mps175, crest_factor, mtvv_mps2, vdv_duration_s, "
                  "governing_metric, iso2631_5_dz_mps2, hours_to_action_a8_h, hours_to_limit_a8_h, "
                  "hours_to_action_vdv_h, hours_to_limit_vdv_h, end_stop_impacts, max_travel_m").split(", ")
+#: beyond the issue's: ISO 2631-5 Annex C's risk factor R (the issue asks for it, without naming a column)
+EXTRA = ("iso2631_5_risk_R_male", "iso2631_5_risk_R_female")
 #: the columns that are means over the seeds (each followed by its _sd)
-MEANS = set(ISSUE_COLUMNS) - {"seat", "controller", "spec", "spec_hash", "vdv_duration_s", "governing_metric"}
+MEANS = set(ISSUE_COLUMNS + list(EXTRA)) - {"seat", "controller", "spec", "spec_hash", "vdv_duration_s",
+                                            "governing_metric"}
 
 
 def test_csv_columns_are_the_issues():
     cols = rr.csv_columns()
-    assert [c for c in cols if not c.endswith("_sd") and c != "note"] == ISSUE_COLUMNS
+    assert [c for c in cols if not c.endswith("_sd") and c not in EXTRA + ("note",)] == ISSUE_COLUMNS
+    assert cols.index("iso2631_5_risk_R_male") == cols.index("iso2631_5_dz_mps2_sd") + 1
     assert {c[:-3] for c in cols if c.endswith("_sd")} == MEANS
     for m in MEANS:
         assert cols.index(f"{m}_sd") == cols.index(m) + 1

@@ -42,6 +42,18 @@ def _hours(text: str) -> float:
     return v
 
 
+def _career(text: str) -> tuple:
+    """``AGE:YEARS:DAYS`` as three numbers (their ranges: seat_toolkit.analysis.exposure.Career, checked by the
+    command so that an argument error loads no numpy)."""
+    parts = text.split(":")
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        return tuple(float(x) for x in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not START_AGE:YEARS:DAYS_PER_YEAR (e.g. 20:40:240)") from None
+
+
 def _column(text: str) -> str:
     if not text.strip() or text != text.strip() or any(ch in text for ch in "\0\n\r"):
         raise argparse.ArgumentTypeError(f"{text!r} is not a column/channel name (non-empty, no surrounding "
@@ -71,7 +83,11 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resolution", type=_positive, default=0.1, metavar="HZ",
                    help="PSD frequency resolution in Hz (default 0.1; the record must be >= 1/HZ s)")
     p.add_argument("--hours", type=_hours, default=8.0, metavar="H",
-                   help="daily exposure duration for A(8) (default 8 h)")
+                   help="daily exposure duration for A(8) and the ISO 2631-5 daily dose (default 8 h)")
+    p.add_argument("--career", type=_career, default=(20.0, 40.0, 240.0), metavar="AGE:YEARS:DAYS",
+                   help="the working life ISO 2631-5 Annex C's risk factor R is stated for: start age 15-65 "
+                        "years, 1-50 years of exposure, 1-366 days a year, last year begun before age 80 "
+                        "(default 20:40:240)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -135,14 +151,20 @@ def _summaries(paths, args, **kw) -> list:
     """Each log opened once by the reader (:func:`seat_toolkit.logs.open_log`) and summarised from what it
     returned (:func:`seat_toolkit.analysis.summary.summarize_log`)."""
     from seat_toolkit import logs
+    from seat_toolkit.analysis.exposure import Career
     from seat_toolkit.analysis.summary import summarize_log
 
+    age, years, days = args.career
+    try:
+        career = Career(age, int(years) if years == int(years) else years, days)
+    except ValueError as e:
+        raise logs.LogError("--career", str(e)) from None
     out = []
     for p in paths:
         log = logs.open_log(p, logs.SUMMARY_COLUMNS, time_col=args.time_col, acc_col=args.acc_col,
                             floor_col=args.floor_col)
         out.append(summarize_log(log, weighting=args.weighting, resolution_hz=args.resolution, hours=args.hours,
-                                 **kw))
+                                 career=career, **kw))
     return out
 
 
@@ -152,6 +174,10 @@ def _fmt(x: float, nd: int = 4) -> str:
 
 def _pct(x: float) -> str:
     return "n/a" if x is None or not math.isfinite(x) else f"{x:.1f}"
+
+
+def _pct_p(p) -> str:
+    return "n/a" if p is None or not math.isfinite(p) else f"{100 * p:.1f} %"
 
 
 def _end_stops(s) -> str:
@@ -182,6 +208,10 @@ def format_summary(s) -> str:
         ("D_z (ISO 2631-5:2018)", f"{_fmt(s.iso2631_5_dz_mps2)} m/s^2 over {s.duration_s:.1f} s; D_zd "
          f"{_fmt(s.iso2631_5_dzd_mps2)} m/s^2 for {s.exposure_hours:g} h/day, S_d (male) "
          f"{_fmt(s.iso2631_5_sd_male_MPa)} MPa"),
+        ("risk factor R (ISO 2631-5 Annex C)", f"male {_fmt(s.iso2631_5_risk_R_male, 3)} (P {_pct_p(s.iso2631_5_injury_p_male)}), "
+         f"female {_fmt(s.iso2631_5_risk_R_female, 3)} (P {_pct_p(s.iso2631_5_injury_p_female)}), "
+         f"{s.iso2631_5_career or 'n/a'}; no limit (R 0.72/1.42/2.17 male, 0.52/0.87/1.20 female at "
+         f"P 10/50/90 %)"),
         ("hours/day to EU 2002/44/EC", f"A(8) action {_fmt(s.hours_to_action_a8_h)} h, limit "
          f"{_fmt(s.hours_to_limit_a8_h)} h; VDV action {_fmt(s.hours_to_action_vdv_h)} h, limit "
          f"{_fmt(s.hours_to_limit_vdv_h)} h (n/a: never)"),

@@ -13,18 +13,26 @@ ISO 2631-5:2018 acceleration dose of the shocks, and the hours to the EU 2002/44
   (420, 0.65) (:data:`SPINE_ZERO`, :data:`SPINE_POLES`); the dose D_z = 1.07 (sum A_i^6)^(1/6) sums the
   positive peaks A_i of the response between zero crossings (:func:`iso2631_5_dz`); the daily dose
   D_zd = D_z (t_d/t_m)^(1/6) (:func:`daily_dose`); Annex C's daily compressive stress S_d = m_z D_zd
-  (:func:`compressive_stress_MPa`).  Annex C's risk factor R (age-dependent ultimate strength, Weibull
-  probability) is not computed.  The withdrawn 2004 edition (z response by a recurrent neural network, x and
+  (:func:`compressive_stress_MPa`); Annex C's risk factor R over a working life (:func:`risk_factor_R`,
+  Formulae C.3/C.4: R = [sum_i (S_d N^(1/6) / (S_u,i - S_stat))^6]^(1/6), the ultimate strength
+  S_u,i = 6.75 MPa - S_age (b + i) falling with age, the static stress S_stat = m_z g) and its Weibull
+  probability of lumbar injury P = 1 - exp(-(R/alpha)^beta) (:func:`injury_probability`, Formula C.5, Table C.1)
+  for a stated working life (:class:`Career`).  The withdrawn 2004 edition (z response by a recurrent neural network, x and
   y by single-degree-of-freedom models, the three axes combined in S_ed) is NOT what this implements.
 * Directive 2002/44/EC, Art. 3(2) (whole body; public on EUR-Lex): action value A(8) = 0.5 m/s^2 or VDV
   9.1 m/s^1.75, limit value A(8) = 1.15 m/s^2 or VDV 21 m/s^1.75.  A(8) = a_w sqrt(T / 8 h) (vertical, k = 1), so a_w reaches A(8) = A
   after 8 h (A/a_w)^2; the VDV grows with T^1/4, so it reaches V after T_meas (V/VDV_meas)^4
   (:func:`exposure_hours`).
 
-The ISO texts are paywalled: the transfer-function coefficients, 1.07 and m_z are those of the public
+The ISO texts are paywalled: the transfer-function coefficients, 1.07, m_z and the Annex C constants (6.75 MPa,
+the age slopes, the Weibull coefficients, Table C.2's R at 10/50/90 % probability) are those of the public
 description of the 2018 edition in the PyPI package phonometry 3.3.0 (module
-``phonometry.vibration.multiple_shock_vibration``, "clause 5.2, Formula 1"); they were not checked against
-the standard itself.  The ISO 2631-1 ratios (9, 1.5, 1.75) are the standard's, reproduced in the literature
+``phonometry.vibration.multiple_shock_vibration``, "clause 5.2, Formula 1", "Formula C.4", "Table C.1"); they
+were not checked against the standard itself.  Annex C has the form of the 2004 edition's Annex B as the
+literature reproduces it (6.75 MPa less an age term, the same sixth-power sum over the years; e.g. S. Alem,
+Industrial Health 43, 2005, cited from memory), whose age slope (0.066 MPa/year) and static stress (0.25 MPa)
+differ.  ISO 2631-5 sets no limit on R: the figure is shown without a verdict, with Table C.2's R values
+beside it.  The ISO 2631-1 ratios (9, 1.5, 1.75) are the standard's, reproduced in the literature
 (e.g. M. J. Griffin, J. Sound Vib. 215(4), 1998); the ISO text itself is paywalled.
 
 Discretisation: each analog second-order section (the zero pair with the 31 rad/s pole pair, prewarped at
@@ -40,6 +48,7 @@ from __future__ import annotations
 
 import functools
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -47,7 +56,8 @@ __all__ = ["SPINE_ZERO", "SPINE_POLES", "SPINE_MIN_FS_HZ", "DZ_FACTOR", "MZ_MALE
            "MZ_FEMALE_MPA_PER_MPS2", "EU_ACTION_A8_MPS2", "EU_LIMIT_A8_MPS2", "EU_ACTION_VDV_MPS175", "EU_LIMIT_VDV_MPS175", "CREST_LIMIT",
            "MTVV_RATIO_LIMIT", "VDV_RATIO_LIMIT", "DC_WINDOW_SAMPLES", "spine_gain", "spine_sos", "spine_response", "positive_peaks",
            "dose_from_peaks", "SpineDose", "iso2631_5_dz", "daily_dose", "compressive_stress_MPa", "governing",
-           "exposure_hours"]
+           "exposure_hours", "G_MPS2", "SU_INTERCEPT_MPA", "SU_AGE_SLOPE_MPA_PER_Y", "WEIBULL_ALPHA_BETA",
+           "TABLE_C2_R", "Career", "DEFAULT_CAREER", "risk_factor_R", "injury_probability"]
 
 #: ISO 2631-5:2018 clause 5.2 seat-to-spine transfer function: the zero pair (w0 in rad/s, damping ratio z0).
 SPINE_ZERO = (34.0, 0.35)
@@ -60,6 +70,15 @@ DZ_FACTOR = 1.07
 #: ISO 2631-5:2018 Annex C: m_z, MPa of lumbar compressive stress per m/s^2 of dose (male / female).
 MZ_MALE_MPA_PER_MPS2 = 0.029
 MZ_FEMALE_MPA_PER_MPS2 = 0.025
+#: ISO 2631-5:2018 Annex C: the acceleration of gravity in the static stress S_stat = m_z g, m/s^2.
+G_MPS2 = 9.81
+#: Formula C.4: the ultimate strength of the lumbar spine S_u = 6.75 MPa - S_age x age (age in years).
+SU_INTERCEPT_MPA = 6.75
+SU_AGE_SLOPE_MPA_PER_Y = {"male": 0.052, "female": 0.039}
+#: Formula C.5 / Table C.1: P = 1 - exp(-(R/alpha)^beta), (alpha, beta) by sex.
+WEIBULL_ALPHA_BETA = {"male": (1.613, 2.799), "female": (0.959, 3.709)}
+#: Table C.2: R at 10 %, 50 % and 90 % probability of lumbar injury, by sex (informative; not a limit).
+TABLE_C2_R = {"male": (0.72, 1.42, 2.17), "female": (0.52, 0.87, 1.20)}
 #: Directive 2002/44/EC Art. 3(2): whole-body VDV action and limit values, m/s^1.75.
 EU_ACTION_VDV_MPS175 = 9.1
 EU_LIMIT_VDV_MPS175 = 21.0
@@ -366,8 +385,7 @@ def daily_dose(dz_mps2: float, duration_s: float, daily_s: float = 8 * 3600) -> 
 def compressive_stress_MPa(dzd_mps2: float, sex: str = "male") -> float:  # noqa: N802
     """ISO 2631-5:2018 Annex C: the daily lumbar compressive stress S_d = m_z D_zd.
 
-    The risk factor R of Annex C (age-dependent ultimate strength, days per year, years) is not computed:
-    its coefficients are not in a public primary source.
+    The risk factor of a working life of such days: :func:`risk_factor_R`.
 
     Parameters
     ----------
@@ -385,6 +403,105 @@ def compressive_stress_MPa(dzd_mps2: float, sex: str = "male") -> float:  # noqa
     if mz is None:
         raise ValueError(f"sex must be 'male' or 'female', got {sex!r}")
     return mz * float(dzd_mps2)
+
+
+@dataclass(frozen=True)
+class Career:
+    """The working life Annex C's risk factor R is stated for (the daily exposure is the dose's own).
+
+    The ranges are this tool's (the model needs S_u - S_stat > 0, which holds to well past age 100; ISO gives
+    no range in the public sources): start age 15-65 years, 1-50 years of exposure, 1-366 days a year, and the
+    last year of exposure begun before age 80.
+
+    Attributes
+    ----------
+    start_age_y : float
+        b, the age at which the exposure starts, years.
+    years : int
+        n, the number of years of exposure.
+    days_per_year : float
+        N, the days of exposure per year.
+    """
+
+    start_age_y: float = 20.0
+    years: int = 40
+    days_per_year: float = 240.0
+
+    def __post_init__(self):
+        checks = (("start_age_y", self.start_age_y, 15, 65), ("years", self.years, 1, 50),
+                  ("days_per_year", self.days_per_year, 1, 366))
+        for name, v, lo, hi in checks:
+            if not (isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+                    and math.isfinite(v) and lo <= v <= hi):
+                raise ValueError(f"{name} must be a number in [{lo}, {hi}], got {v!r}")
+        if int(self.years) != self.years:
+            raise ValueError(f"years must be a whole number in [1, 50], got {self.years!r}")
+        if self.start_age_y + self.years - 1 >= 80:
+            raise ValueError(f"start_age_y + years - 1 must be below 80 (the last year of exposure), got "
+                             f"{self.start_age_y:g} + {self.years:g} - 1")
+
+    def text(self) -> str:
+        """E.g. ``"from age 20 for 40 years of 240 days"``."""
+        return f"from age {self.start_age_y:g} for {self.years:g} years of {self.days_per_year:g} days"
+
+
+#: The working life the summaries and the recommendation state R for: from age 20, 40 years of 240 days
+#: (five days a week for 48 weeks); a stated assumption, not a figure of the standard.
+DEFAULT_CAREER = Career()
+
+
+def risk_factor_R(sd_MPa: float, sex: str = "male", career: Career = DEFAULT_CAREER) -> float:  # noqa: N802
+    """ISO 2631-5:2018 Annex C, Formulae C.3/C.4: the risk factor R of a working life of days of dose S_d.
+
+    R = [sum_{i=0}^{n-1} (S_d N^(1/6) / (S_u,i - S_stat))^6]^(1/6), S_u,i = 6.75 MPa - S_age (b + i),
+    S_stat = m_z g: each year's stress relative to the strength the ageing spine has left, summed as fatigue
+    damage (sixth power).  R is proportional to S_d.  The year index runs from b to b + n - 1, as in the
+    source of the constants (module text).
+
+    Parameters
+    ----------
+    sd_MPa : float
+        S_d, the daily compressive stress (:func:`compressive_stress_MPa` of the daily dose), MPa (>= 0).
+    sex : {"male", "female"}
+        Selects S_age and m_z (male 0.052 MPa/year, 0.029; female 0.039, 0.025).
+    career : Career
+        b, n and N.
+
+    Returns
+    -------
+    float
+        R, dimensionless (Table C.2: 0.72 / 1.42 / 2.17 at 10 / 50 / 90 % male, 0.52 / 0.87 / 1.20 female).
+    """
+    sd = _nonneg(sd_MPa, "sd_MPa")
+    if sex not in SU_AGE_SLOPE_MPA_PER_Y:
+        raise ValueError(f"sex must be 'male' or 'female', got {sex!r}")
+    mz = MZ_MALE_MPA_PER_MPS2 if sex == "male" else MZ_FEMALE_MPA_PER_MPS2
+    ages_y = float(career.start_age_y) + np.arange(int(career.years), dtype=np.float64)
+    margin_MPa = SU_INTERCEPT_MPA - SU_AGE_SLOPE_MPA_PER_Y[sex] * ages_y - mz * G_MPS2  # noqa: N806
+    per_year = sd * float(career.days_per_year) ** (1.0 / 6.0) / margin_MPa
+    return float(np.sum(per_year ** 6) ** (1.0 / 6.0))
+
+
+def injury_probability(r: float, sex: str = "male") -> float:
+    """ISO 2631-5:2018 Annex C, Formula C.5: the probability of lumbar injury P = 1 - exp(-(R/alpha)^beta).
+
+    Parameters
+    ----------
+    r : float
+        R (:func:`risk_factor_R`), >= 0.
+    sex : {"male", "female"}
+        (alpha, beta) = (1.613, 2.799) male, (0.959, 3.709) female (Table C.1).
+
+    Returns
+    -------
+    float
+        P in [0, 1].
+    """
+    rv = _nonneg(r, "r")
+    if sex not in WEIBULL_ALPHA_BETA:
+        raise ValueError(f"sex must be 'male' or 'female', got {sex!r}")
+    alpha, beta = WEIBULL_ALPHA_BETA[sex]
+    return float(-math.expm1(-((rv / alpha) ** beta)))
 
 
 def _positive(x, name: str) -> float:

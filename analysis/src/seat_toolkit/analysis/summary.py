@@ -86,6 +86,12 @@ class Summary:
     iso2631_5_dz_mps2: float = math.nan     # ISO 2631-5:2018 acceleration dose D_z over duration_s
     iso2631_5_dzd_mps2: float = math.nan    # its daily dose D_zd for exposure_hours
     iso2631_5_sd_male_MPa: float = math.nan  # Annex C S_d = 0.029 MPa/(m/s^2) * D_zd (male)
+    # Annex C: the risk factor R of a working life (iso2631_5_career) of such days, and its injury probability
+    iso2631_5_risk_R_male: float = math.nan
+    iso2631_5_risk_R_female: float = math.nan
+    iso2631_5_injury_p_male: float = math.nan    # 0-1 (Formula C.5); no limit: Table C.2 gives R at 10/50/90 %
+    iso2631_5_injury_p_female: float = math.nan
+    iso2631_5_career: str = ""               # e.g. "from age 20 for 40 years of 240 days" (exposure.Career)
     hours_to_action_a8_h: float = math.nan   # 2002/44/EC: daily hours to A(8) = 0.5 m/s^2 (null: never)
     hours_to_limit_a8_h: float = math.nan    # ... to A(8) = 1.15 m/s^2
     hours_to_action_vdv_h: float = math.nan  # ... to VDV = 9.1 m/s^1.75
@@ -195,8 +201,10 @@ class _Summariser:
             self.t_parts.append(t.astype(np.float64))
             self.a_parts.append(seat.astype(np.float32))
 
-    def result(self, path, label: str, hours: float, keep_psd: bool, source: str = "") -> Summary:
-        """The :class:`Summary` of the chunks fed (A(8) for `hours` h/day); LogError if under 1 s."""
+    def result(self, path, label: str, hours: float, keep_psd: bool, source: str = "",
+               career: exposure.Career = exposure.DEFAULT_CAREER) -> Summary:
+        """The :class:`Summary` of the chunks fed (A(8) for `hours` h/day, ISO 2631-5 R for `career`);
+        LogError if under 1 s."""
         notes = []
         dur = self.seat.n / self.fs_hz
         if dur < MIN_DURATION_S:
@@ -223,7 +231,7 @@ class _Summariser:
             a8_status=a8.status, floor_a_w_mps2=floor,
             seat_factor=(aw / floor) if floor > 0 else math.nan, source=source, notes=notes,
             governing_metric=gov, governing_reason=why, **exposure.exposure_hours(aw, self.seat.vdv, dur),
-            **self._dose(dur, hours, notes))
+            **self._dose(dur, hours, notes, career))
         if keep_psd:
             s.psd_f_hz, s.psd_pxx = f, pxx
         if self.keep_series:
@@ -232,15 +240,21 @@ class _Summariser:
         return s
 
 
-    def _dose(self, dur_s: float, hours: float, notes: list) -> dict:
+    def _dose(self, dur_s: float, hours: float, notes: list, career: exposure.Career) -> dict:
         """The ISO 2631-5:2018 fields of the summary (NaN with a note below the spine filter's rate)."""
         if self.spine is None:
             notes.append(f"sample rate {self.fs_hz:g} Hz below {exposure.SPINE_MIN_FS_HZ:g} Hz: no ISO 2631-5 dose")
             return {}
         dz = self.spine.dz_mps2
         dzd = exposure.daily_dose(dz, dur_s, hours * 3600.0)
-        return {"iso2631_5_dz_mps2": dz, "iso2631_5_dzd_mps2": dzd,
-                "iso2631_5_sd_male_MPa": exposure.compressive_stress_MPa(dzd, "male")}
+        out = {"iso2631_5_dz_mps2": dz, "iso2631_5_dzd_mps2": dzd,
+               "iso2631_5_sd_male_MPa": exposure.compressive_stress_MPa(dzd, "male"),
+               "iso2631_5_career": career.text()}
+        for sex in ("male", "female"):
+            r = exposure.risk_factor_R(exposure.compressive_stress_MPa(dzd, sex), sex, career)
+            out[f"iso2631_5_risk_R_{sex}"] = r
+            out[f"iso2631_5_injury_p_{sex}"] = exposure.injury_probability(r, sex)
+        return out
 
 
 def _wrap(path, fn, *a, **kw):
@@ -271,7 +285,7 @@ def _resampled(cols: dict, fs_hz: float):
 
 def summarize_columns(cols: dict, fs_hz: float, path="<array>", label=None, weighting="Wk",
                       resolution_hz=0.1, hours=8.0, keep_psd=False, keep_series=False, source: str = "",
-                      resample: bool = False) -> Summary:
+                      resample: bool = False, career: exposure.Career = exposure.DEFAULT_CAREER) -> Summary:
     """Summary of in-memory columns.
 
     Parameters
@@ -283,6 +297,8 @@ def summarize_columns(cols: dict, fs_hz: float, path="<array>", label=None, weig
     resample : bool
         Field logs: refuse rates below ``logs.MIN_FIELD_FS_HZ`` and resample rates below
         :data:`RESAMPLE_TO_HZ` up to it (noted in the summary).
+    career : seat_toolkit.analysis.exposure.Career
+        The working life ISO 2631-5's risk factor R is stated for (default: from age 20, 40 years of 240 days).
     """
     def run():
         c = {k: np.asarray(cols[k], dtype=float) for k in ("t_s", "seat_acc_mps2", "cab_floor_acc_mps2")
@@ -299,7 +315,8 @@ def summarize_columns(cols: dict, fs_hz: float, path="<array>", label=None, weig
         n_logged = len(c["t_s"]) if fs == fs_hz else len(np.asarray(cols["t_s"]))
         s = _Summariser(fs, weighting, resolution_hz, keep_series, dc_window=max(len(c["seat_acc_mps2"]), 1))
         s.feed(c)
-        out = s.result(path, label or label_for(path, getattr(cols, "meta", None)), hours, keep_psd, source)
+        out = s.result(path, label or label_for(path, getattr(cols, "meta", None)), hours, keep_psd, source,
+                       career)
         out.notes[:0] = notes
         out.fs_hz, out.n_samples = fs_hz, n_logged           # as logged (the note says what was resampled)
         return out
@@ -307,7 +324,8 @@ def summarize_columns(cols: dict, fs_hz: float, path="<array>", label=None, weig
 
 
 def summarize_log(log: logs.Log, weighting: str = "Wk", resolution_hz: float = 0.1, hours: float = 8.0,
-                  keep_psd: bool = False, keep_series: bool = False, label: str | None = None) -> Summary:
+                  keep_psd: bool = False, keep_series: bool = False, label: str | None = None,
+                  career: exposure.Career = exposure.DEFAULT_CAREER) -> Summary:
     """Summarise an opened log (:func:`seat_toolkit.logs.open_log`): its chunks go through the streaming
     accumulators (bounded memory); a field log (read whole) through :func:`summarize_columns` with resampling.
 
@@ -321,7 +339,9 @@ def summarize_log(log: logs.Log, weighting: str = "Wk", resolution_hz: float = 0
     resolution_hz : float
         PSD resolution in Hz.
     hours : float
-        Daily exposure duration for A(8), h.
+        Daily exposure duration for A(8) and the ISO 2631-5 daily dose, h.
+    career : seat_toolkit.analysis.exposure.Career
+        The working life of ISO 2631-5's risk factor R.
     keep_psd, keep_series : bool
         Keep the PSD / the seat-acceleration time series in the result (for plots).
     label : str, optional
@@ -336,14 +356,14 @@ def summarize_log(log: logs.Log, weighting: str = "Wk", resolution_hz: float = 0
     if log.field:
         return summarize_columns(log.columns(), log.fs_hz, path, label or Path(path).stem, weighting=weighting,
                                  resolution_hz=resolution_hz, hours=hours, keep_psd=keep_psd,
-                                 keep_series=keep_series, source=log.source, resample=True)
+                                 keep_series=keep_series, source=log.source, resample=True, career=career)
     meta = log.meta
 
     def run():
         s = _Summariser(log.fs_hz, weighting, resolution_hz, keep_series)
         for chunk in log.chunks():
             s.feed(chunk)
-        out = s.result(path, label or label_for(path, meta), hours, keep_psd, log.source)
+        out = s.result(path, label or label_for(path, meta), hours, keep_psd, log.source, career)
         out.end_stops_enabled, out.end_stop_impacts, out.end_stop_peak_force_N = end_stops_of(meta)
         status = meta.get("status")
         if isinstance(status, str) and status != "ok":      # e.g. a diverged plant run's partial CSV
@@ -358,14 +378,15 @@ def summarize_log(log: logs.Log, weighting: str = "Wk", resolution_hz: float = 0
 
 def summarize(path, weighting: str = "Wk", resolution_hz: float = 0.1, hours: float = 8.0,
               keep_psd: bool = False, keep_series: bool = False, label: str | None = None,
-              time_col: str | None = None, acc_col: str | None = None, floor_col: str | None = None) -> Summary:
+              time_col: str | None = None, acc_col: str | None = None, floor_col: str | None = None,
+              career: exposure.Career = exposure.DEFAULT_CAREER) -> Summary:
     """Summarise one log file: a plant CSV, ``.npy`` or LCM eventlog (streamed), or a field log (any CSV with
     named columns, ASAM MDF4): :func:`summarize_log` of :func:`seat_toolkit.logs.open_log`.
 
     Parameters
     ----------
     path : path-like
-    weighting, resolution_hz, hours, keep_psd, keep_series, label
+    weighting, resolution_hz, hours, keep_psd, keep_series, label, career
         As :func:`summarize_log`.
     time_col, acc_col, floor_col : str, optional
         Field logs: the time column in s (CSV only), the seat vertical acceleration and the cab-floor
@@ -380,4 +401,4 @@ def summarize(path, weighting: str = "Wk", resolution_hz: float = 0.1, hours: fl
     """
     log = logs.open_log(path, logs.SUMMARY_COLUMNS, time_col=time_col, acc_col=acc_col, floor_col=floor_col)
     return summarize_log(log, weighting=weighting, resolution_hz=resolution_hz, hours=hours, keep_psd=keep_psd,
-                         keep_series=keep_series, label=label)
+                         keep_series=keep_series, label=label, career=career)

@@ -55,8 +55,11 @@ HOURS = ("hours_to_action_a8_h", "hours_to_limit_a8_h", "hours_to_action_vdv_h",
 #: every per-candidate figure that is a mean over the seeds (each with its ``_sd``)
 #: the daily values of the worst point for a :data:`DAY_H` day: A(8) (m/s^2) and VDV (m/s^1.75)
 DAY = ("a8_day_mps2", "vdv_day_mps175")
+#: ISO 2631-5 Annex C: the risk factor R of a working life (exposure.DEFAULT_CAREER) of DAY_H days at the
+#: envelope's worst point (the run of the largest daily dose), by sex
+RISK = ("iso2631_5_risk_R_male", "iso2631_5_risk_R_female")
 MEAN_METRICS = GRID_MEAN + ("iso2631_5_dz_mps2", "end_stop_impacts", "max_travel_m") + HOURS + DAY \
-    + ("end_stop_peak_force_N",)
+    + ("end_stop_peak_force_N",) + RISK
 #: the daily operating time the exposure is stated for, h (2002/44/EC A(8))
 DAY_H = 8.0
 
@@ -219,6 +222,23 @@ def _day_value(action: float, hours_to_action_h: float, power: float) -> float:
     return 0.0 if math.isinf(hours_to_action_h) else action * (DAY_H / hours_to_action_h) ** power
 
 
+def _risk(ok: list, exposure) -> dict:
+    """The largest ISO 2631-5 Annex C risk factor R over the runs (each run's D_z as a :data:`DAY_H` daily dose,
+    for :data:`seat_toolkit.analysis.exposure.DEFAULT_CAREER`), male and female; None without every D_z."""
+    out = {}
+    for key, sex in zip(RISK, ("male", "female")):
+        rs = []
+        for r in ok:
+            dz, dur = _num(r, "iso2631_5_dz_mps2"), _run_duration_s(r)
+            if dz is None or not dur:
+                rs = None
+                break
+            sd = exposure.compressive_stress_MPa(exposure.daily_dose(dz, dur, DAY_H * 3600.0), sex)
+            rs.append(exposure.risk_factor_R(sd, sex))
+        out[key] = max(rs) if rs else None
+    return out
+
+
 def _seed_values(ok: list, exposure) -> dict:
     """One seed's grid figures (see the module docstring) and the governing metric of each run."""
     v = {m: statistics.fmean(r[m] for r in ok) if all(_num(r, m) is not None for r in ok) else None
@@ -237,10 +257,11 @@ def _seed_values(ok: list, exposure) -> dict:
         # VDV = V (T / T_V)^(1/4) (2002/44/EC; exposure_hours inverted, no other arithmetic)
         v["a8_day_mps2"] = _day_value(exposure.EU_ACTION_A8_MPS2, v["hours_to_action_a8_h"], 0.5)
         v["vdv_day_mps175"] = _day_value(exposure.EU_ACTION_VDV_MPS175, v["hours_to_action_vdv_h"], 0.25)
+        v.update(_risk(ok, exposure))
         gov = [exposure.governing(r["a_w_mps2"], r["vdv_mps175"], r["crest_factor"], r["mtvv_mps2"],
                                   _run_duration_s(r)) for r in ok]
     else:
-        v.update({h: None for h in HOURS + DAY})
+        v.update({h: None for h in HOURS + DAY + RISK})
     return {"values": v, "governing": gov}
 
 

@@ -20,7 +20,7 @@ from seat_toolkit.experiment import recommend as rc
 
 #: the columns of ``candidates.csv`` (each mean figure followed by its ``_sd``)
 CSV_MEANS = ("a_w_mps2", "vdv_mps175", "crest_factor", "mtvv_mps2")
-CSV_TAIL = ("iso2631_5_dz_mps2",) + rc.HOURS + ("end_stop_impacts", "max_travel_m")
+CSV_TAIL = ("iso2631_5_dz_mps2",) + rc.RISK + rc.HOURS + ("end_stop_impacts", "max_travel_m")
 
 
 def csv_columns() -> list:
@@ -123,7 +123,8 @@ HEADER = ["seat", "controller", "spec (SpecHash)", "mean a_w (m/s²)", "mean VDV
           "governs", "ISO 2631-5 D_z max (m/s²)", "max travel (mm)", "end-stop impacts (sum)", "runs ok"]
 HOURS_HEADER = ["seat", "controller", "spec", "to A(8) action 0.5 m/s² (h)", "to A(8) limit 1.15 m/s² (h)",
                 "to VDV action 9.1 m/s^1.75 (h)", "to VDV limit 21 m/s^1.75 (h)", f"A(8), {rc.DAY_H:g} h day (m/s²)",
-                f"VDV, {rc.DAY_H:g} h day (m/s^1.75)", f"{rc.DAY_H:g} h day"]
+                f"VDV, {rc.DAY_H:g} h day (m/s^1.75)", f"{rc.DAY_H:g} h day",
+                "ISO 2631-5 R male / female (no limit)"]
 
 
 def _spec_cell(e: dict) -> str:
@@ -154,7 +155,14 @@ def _day_verdict(e: dict) -> str:
 def hours_rows(table: list) -> list:
     """Rows (strings) of the exposure table, :data:`HOURS_HEADER`."""
     return [[e["seat"], e["controller"], e["spec"]] + [_cell(e[k], ".2f") for k in rc.HOURS]
-            + [_cell(e["a8_day_mps2"], ".2f"), _cell(e["vdv_day_mps175"], ".1f"), _day_verdict(e)] for e in table]
+            + [_cell(e["a8_day_mps2"], ".2f"), _cell(e["vdv_day_mps175"], ".1f"), _day_verdict(e),
+               f"{_cell(e['iso2631_5_risk_R_male'], '.2f')} / {_cell(e['iso2631_5_risk_R_female'], '.2f')}"]
+            for e in table]
+
+
+def _career_text() -> str:
+    exposure = rc.exposure_module()
+    return "of a working life " + exposure.DEFAULT_CAREER.text() if exposure is not None else ""
 
 
 def method_text(quick: bool, duration_s: float, seeds=rc.SEEDS) -> str:
@@ -172,7 +180,10 @@ def method_text(quick: bool, duration_s: float, seeds=rc.SEEDS) -> str:
             "runs all finished with no more end-stop impacts than ps; ISO 2631-1 §6.3.3 decides per run whether "
             "a_w or VDV governs; when VDV governs any eligible candidate all are ranked by mean VDV, otherwise by "
             "mean a_w; the lowest wins. Action and limit values (2002/44/EC Art. 3, whole-body): A(8) 0.5 and "
-            "1.15 m/s²; VDV 9.1 and 21 m/s^1.75.")
+            "1.15 m/s²; VDV 9.1 and 21 m/s^1.75. ISO 2631-5:2018 Annex C's risk factor R: the worst point's D_z "
+            f"as the dose of every {rc.DAY_H:g} h day {_career_text()}; the standard sets no limit on it (its "
+            "Table C.2: R 0.72 / 1.42 / 2.17 male, 0.52 / 0.87 / 1.20 female at 10 / 50 / 90 % probability of "
+            "lumbar injury; the Annex C constants from the public description in phonometry 3.3.0, REFERENCE.md).")
 
 
 def _md_table(header: list, rows: list) -> list:
