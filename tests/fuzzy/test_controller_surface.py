@@ -59,3 +59,27 @@ def test_bad_arguments_exit_2(tmp_path: Path, args, needle):
     assert lines[0].startswith("tools/controller_surface: ") and p.stdout == ""
     assert sorted(x.name for x in tmp_path.iterdir()) == ["afile"]
     assert (tmp_path / "afile").read_text() == "user's file\n"
+
+
+@pytest.mark.parametrize("kind", ["symlink", "fifo", "folder"])
+def test_output_not_a_regular_file_exit_2(tmp_path: Path, kind):
+    """An output name that is a link, a FIFO or a folder: one line naming it, exit 2, before any run; nothing
+    replaced or written (before: the link itself was replaced, a folder raised a traceback after the runs)."""
+    out = tmp_path / "ctrl"
+    out.mkdir()
+    (tmp_path / "keep.csv").write_text("user's file\n")
+    what = {"symlink": "is a symbolic link", "fifo": "is a FIFO, device or socket", "folder": "is a folder"}[kind]
+    if kind == "symlink":
+        os.symlink(tmp_path / "keep.csv", out / "surface.csv")
+    elif kind == "fifo":
+        os.mkfifo(out / "accuracy.json")
+    else:
+        (out / "accuracy.md").mkdir()
+    before = sorted(p.name for p in out.iterdir())
+    p = subprocess.run([str(TOP / "tools" / "controller_surface"), "--grid", "2", "--random", "0", "-o", str(out)],
+                       capture_output=True, text=True, timeout=60)
+    lines = p.stderr.strip().splitlines()
+    assert p.returncode == 2 and len(lines) == 1 and what in lines[0] and "not replaced" in lines[0], p.stderr
+    assert sorted(x.name for x in out.iterdir()) == before and p.stdout == ""
+    assert (tmp_path / "keep.csv").read_text() == "user's file\n"
+    assert kind != "symlink" or (out / "surface.csv").is_symlink()

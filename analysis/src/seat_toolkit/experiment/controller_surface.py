@@ -23,17 +23,19 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from seat_toolkit import fcl as fcl_lib
+from seat_toolkit import files
 from seat_toolkit.experiment import cli_options, paths
 
 if TYPE_CHECKING:
     import numpy as np  # annotations only; imported where used
 
 TOP = paths.ROOT
+#: the files written into the output folder (each through a temporary name and a rename)
+OUTPUTS = ("surface.csv", "surface.png", "accuracy.json", "accuracy.md")
 
 
 def universe(fcl_path: Path | None = None) -> dict:
@@ -83,21 +85,6 @@ def stats(err: np.ndarray) -> dict:
     a = np.abs(err)
     return {"n": int(a.size), "max_abs_Nspm": float(a.max()), "mean_abs_Nspm": float(a.mean()),
             "rms_Nspm": float(np.sqrt(np.mean(a ** 2)))}
-
-
-def atomic_write(path: Path, write) -> None:
-    """Call write(tmp_path) then rename tmp_path onto path."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def plot(path: Path, grid: np.ndarray, ref: np.ndarray, n: int) -> None:
@@ -162,6 +149,9 @@ def main(argv: list[str] | None = None) -> int:
     if a.eval is not None and not (a.eval.is_file() and os.access(a.eval, os.X_OK)):
         return ap.fail(f"--eval {a.eval}: not an executable file")
     a.out = Path(a.out)
+    refused = next(((n, w) for n in OUTPUTS if (w := files.refusal(a.out / n))), None)
+    if refused:
+        return ap.fail(f"-o {a.out}: {refused[0]} {refused[1]}")
     exe = find_eval(a.eval)
     fw = run_grid(exe, a.grid, False)
     ref = run_grid(exe, a.grid, True)
@@ -209,10 +199,11 @@ def main(argv: list[str] | None = None) -> int:
                   summary["note"] + ".", ""]
         p.write_text("\n".join(lines))
 
-    atomic_write(out / "surface.csv", w_csv)
-    atomic_write(out / "surface.png", lambda p: plot(p, fw, ref, a.grid))
-    atomic_write(out / "accuracy.json", lambda p: p.write_text(json.dumps(summary, indent=2) + "\n"))
-    atomic_write(out / "accuracy.md", w_md)
+    files.write_with(out / "surface.csv", w_csv, make_dirs=True)
+    files.write_with(out / "surface.png", lambda p: plot(p, fw, ref, a.grid), make_dirs=True)
+    files.write_with(out / "accuracy.json", lambda p: p.write_text(json.dumps(summary, indent=2) + "\n"),
+                     make_dirs=True)
+    files.write_with(out / "accuracy.md", w_md, make_dirs=True)
     print((out / "accuracy.md").read_text().strip())
     print(f"wrote {out}/surface.csv, surface.png, accuracy.json, accuracy.md")
     return 0

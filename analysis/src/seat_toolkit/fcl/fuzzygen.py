@@ -29,11 +29,12 @@ import argparse
 import binascii
 import os
 import sys
-import tempfile
 from pathlib import Path
 
 from seat_toolkit import fcl as fcl_lib
+from seat_toolkit import files as atomic
 from seat_toolkit.cli_parser import Parser
+from seat_toolkit.files import WriteFailed
 from seat_toolkit.fcl import (  # noqa: F401  (re-exported: tests and tools use fuzzygen.<name>)
     IN_TERMS, INPUT_LSB, INPUT_UNIT, INPUTS, OUT_LSB, OUT_TERMS, OUTPUT, Fcl, FclError, Rule, Spec, Term, Tok,
     Variable, check_partition, tokenize)
@@ -311,7 +312,7 @@ def outputs(spec: Spec, fcl: Path, out_dir: Path, export_dir: Path) -> dict[Path
 
 
 def write_atomic(path: Path, text: str) -> None:
-    """Write via a temporary file in the same folder, then rename (never a partial output)."""
+    """Write via a temporary file in the same folder, then rename (never a partial output; a link followed)."""
     write_all({path: text})
 
 
@@ -344,48 +345,22 @@ def check_out_dirs(dirs: dict[str, Path]) -> str | None:
 def write_target(path: Path) -> Path:
     """The file written for the output `path`: itself, or the file a symlink there points to (the link is
     kept and its target replaced)."""
-    return Path(os.path.realpath(path)) if path.is_symlink() else path
+    return atomic.write_target(path, follow_link=True)
 
 
 def target_problem(paths) -> str | None:
     """Why one of the output files cannot be replaced (it is, or links to, a folder, FIFO, device or socket:
     never replaced), or None."""
     for path in paths:
-        t = write_target(path)
-        if os.path.lexists(t) and not t.is_file():
-            kind = "a folder" if t.is_dir() else "a FIFO, device or socket"
-            return f"{path}: {'links to' if t != path else 'is'} {kind}, not a regular file: not replaced"
+        why = atomic.refusal(path, follow_link=True)
+        if why:
+            return f"{path}: {why}"
     return None
 
 
-class WriteFailed(OSError):
-    """The output set could not be written; ``str()`` says exactly what is on disk (one line)."""
-
-
-def _restore(done: list, olds: dict) -> list[str]:
-    """Put back the targets in `done` (renamed already) from `olds` (old bytes or None: did not exist);
-    returns the ones that could not be restored."""
-    lost = []
-    for target in reversed(done):
-        try:
-            if olds[target] is None:
-                os.unlink(target)
-            else:
-                fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
-                with os.fdopen(fd, "wb") as fh:
-                    fh.write(olds[target])
-                os.chmod(tmp, 0o644)
-                os.replace(tmp, target)
-        except OSError:
-            lost.append(str(target))
-    return lost
-
-
-def write_all(files: dict[Path, str]) -> None:
-    """Write every file or none: all go to temporary files beside their targets first (so a full disk or a
-    permission problem leaves the old set untouched), then each is renamed into place; if a rename fails,
-    the files renamed already get their old content back (a new one is removed) and every temp is removed.
-    A symlink is followed to its target (see :func:`write_target`).
+def write_all(outputs_by_path: dict[Path, str]) -> None:
+    """Write every file or none (:func:`seat_toolkit.files.write_set`); a symlink is followed to its target
+    (see :func:`write_target`).
 
     Raises
     ------
@@ -394,51 +369,7 @@ def write_all(files: dict[Path, str]) -> None:
     WriteFailed
         A rename failed; the message names the file and says whether the old set was restored.
     """
-    tmps: dict[Path, str] = {}
-    made: list[Path] = []
-    try:
-        for path, text in files.items():
-            target = write_target(path)
-            missing = [p for p in [target.parent, *target.parent.parents] if not p.exists()]
-            target.parent.mkdir(parents=True, exist_ok=True)
-            made += [p for p in reversed(missing) if p not in made]
-            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
-            tmps[target] = tmp
-            with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-                fh.write(text)
-            os.chmod(tmp, 0o644)
-        olds = {t: (t.read_bytes() if t.is_file() else None) for t in tmps}
-    except BaseException:
-        _remove(tmps.values(), made)
-        raise
-    done: list[Path] = []
-    try:
-        for target, tmp in tmps.items():
-            os.replace(tmp, target)
-            done.append(target)
-    except BaseException as err:
-        renamed = {tmps[d] for d in done}
-        _remove([t for t in tmps.values() if t not in renamed], [])
-        lost = _restore(done, olds)
-        if not lost:
-            _remove([], made)
-        failed = next(t for t in tmps if t not in done)
-        state = (f"not restored: {', '.join(lost)} (new), the rest old" if lost
-                 else "nothing changed (the files renamed before it were restored)")
-        reason = getattr(err, "strerror", None) or err.__class__.__name__
-        raise WriteFailed(f"cannot rename onto {failed}: {reason}; {state}") from None
-
-
-def _remove(tmps, made: list) -> None:
-    """Remove the temp files `tmps` and the folders in `made` (created by this run, if empty)."""
-    for tmp in tmps:
-        if os.path.lexists(tmp):
-            os.unlink(tmp)
-    for d in reversed(made):
-        try:
-            d.rmdir()
-        except OSError:
-            pass
+    atomic.write_set(outputs_by_path, follow_links=True)
 
 
 def _path(text: str) -> Path:
