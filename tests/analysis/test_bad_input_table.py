@@ -298,15 +298,14 @@ def test_report_write_error_is_exit_1(tmp_path):
 def test_report_failed_write_leaves_no_folder(tmp_path, monkeypatch, snapshot):
     """The write fails after ``-o a/b`` was created (disk full at the temp file): the folders made by this
     run are removed again, no temp is left, exit 1 (before: the empty folders a/b stayed)."""
-    from seat_toolkit import cli
-    from seat_toolkit.analysis import report
+    from seat_toolkit import cli, files
 
     _plant(tmp_path, n=12000)
 
     def full(*a, **kw):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(report.tempfile, "mkstemp", full)
+    monkeypatch.setattr(files.tempfile, "mkstemp", full)
     monkeypatch.chdir(tmp_path)
     before = snapshot(tmp_path)
     assert cli.main(["report", "p.csv", "-o", "a/b"]) == 1

@@ -1,7 +1,7 @@
 """HTML report: time series, PSD overlay (paper Fig. 9 style), a_w bars (Fig. 8b) and the summary table.
 
 :func:`write_report` renders everything in memory first and then replaces ``DIR/index.html`` atomically
-(temp file in DIR + ``os.replace``): a failure leaves an existing report untouched.  The PNGs are embedded
+(:func:`seat_toolkit.files.write_atomic`, a link followed on purpose): a failure leaves an existing report untouched.  The PNGs are embedded
 as data URIs, so ``index.html`` is the whole report.  No timestamps: same logs → same bytes.
 """
 from __future__ import annotations
@@ -10,8 +10,6 @@ import base64
 import html
 import io
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -20,7 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from seat_toolkit import logs  # noqa: E402
+from seat_toolkit import files, logs  # noqa: E402
 from seat_toolkit.analysis import iso2631  # noqa: E402
 from seat_toolkit.analysis.summary import PSD_BAND_HZ, REDUCTION_CONVENTION, Summary, reduction_pct  # noqa: E402
 
@@ -212,12 +210,10 @@ def report_target(out_dir) -> Path:
     if d.exists() and not d.is_dir():
         raise logs.LogError(d, "output exists and is not a directory")
     index = d / "index.html"
-    target = Path(os.path.realpath(index)) if index.is_symlink() else index
-    if os.path.lexists(target) and not target.is_file():
-        what = "links to" if target != index else "is"
-        raise logs.LogError(index, f"{what} {'a folder' if target.is_dir() else 'a FIFO, device or socket'}, "
-                                   f"not a regular file: not replaced")
-    return target
+    why = files.refusal(index, follow_link=True)
+    if why:
+        raise logs.LogError(index, why)
+    return files.write_target(index, follow_link=True)
 
 
 def write_report(ss: list[Summary], out_dir, baseline: Summary | None = None,
@@ -234,28 +230,10 @@ def write_report(ss: list[Summary], out_dir, baseline: Summary | None = None,
         this call created).
     """
     d = Path(out_dir)
-    target = report_target(d)
+    report_target(d)
     text = render_html(ss, baseline, title)          # everything that can fail happens before touching DIR
-    tmp = None
-    made = [p for p in [d, *d.parents] if not os.path.lexists(p)]      # removed again if the write fails
     try:
-        d.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".index.", suffix=".html.tmp", dir=target.parent)
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, target)
-        tmp = made = None
+        files.write_atomic(d / "index.html", text, follow_link=True, make_dirs=True)
     except OSError as e:
         raise logs.WriteError(d, f"cannot write the report: {e.strerror or e}") from None
-    finally:
-        if tmp is not None and os.path.lexists(tmp):
-            os.unlink(tmp)
-        for p in made or ():
-            try:
-                p.rmdir()
-            except OSError:
-                pass
     return d / "index.html"

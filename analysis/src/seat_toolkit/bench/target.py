@@ -24,7 +24,6 @@ Usage: tools/bench target [--shift S] [--grid N] [--random N] [--no-build] [--gd
 Writes out/bench/target.json (temp file + rename).
 """
 import json
-import os
 import re
 import socket
 import statistics
@@ -33,6 +32,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from seat_toolkit import files
 from seat_toolkit.cli_parser import Parser
 from seat_toolkit.experiment.paths import ROOT as TOP
 from seat_toolkit.firmware.emulator import EXIT_TIMEOUT, run_qemu, wait_port
@@ -439,9 +439,7 @@ def main(argv=None) -> int:
     result = result_of(a, image, m, p, cyc)
     out = TOP / "out/bench/target.json"
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmpf = out.with_suffix(".json.tmp")
-    tmpf.write_text(json.dumps(result, indent=2) + "\n")
-    os.replace(tmpf, out)
+    files.write_atomic(out, json.dumps(result, indent=2) + "\n", mode=None)
     print_report(result, m, p, cyc)
     print(f"wrote {out.relative_to(TOP)}")
     return 0

@@ -34,7 +34,6 @@ Exit codes: 0 ok / up to date, 1 stale (--check), 2 bad input or a generator fai
 from __future__ import annotations
 
 import filecmp
-import os
 import re
 import shutil
 import subprocess
@@ -42,6 +41,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from ..files import write_atomic
 from ..cli_parser import Parser
 from .bus_lcm import render_bus_lcm, render_sil_dbc
 from .frames_c import render_frames_c, render_frames_h
@@ -204,11 +204,7 @@ def report_stale(stale: list[str], extra: list[str]) -> int:
 def replace(root: Path, stage: Path, want: set[str], extra: list[str]) -> None:
     """Write each file via temp + rename, then remove the files no longer generated."""
     for f in sorted(want):
-        dst = root / f
-        dst.parent.mkdir(parents=True, exist_ok=True)
-        tmp_dst = dst.with_name(dst.name + ".protogen-tmp")
-        shutil.copyfile(stage / f, tmp_dst)
-        os.replace(tmp_dst, dst)
+        write_atomic(root / f, (stage / f).read_bytes(), mode=None, make_dirs=True)
     for f in extra:
         (root / f).unlink()
 

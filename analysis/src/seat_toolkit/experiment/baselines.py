@@ -23,9 +23,10 @@ end-stop impacts, VDV) - the optimiser's objective and constraints. Outputs in D
 from __future__ import annotations
 
 import csv
+import io
 import json
-import os
 
+from seat_toolkit import files
 from seat_toolkit.experiment import optimize_vars as ov
 from seat_toolkit.experiment.optimize_spec import constraint_text
 
@@ -129,16 +130,14 @@ def _write(kind: str, cfg: dict, ctx: dict, table: list, pick: dict, hold) -> di
             f"{cfg.get('spec_path', '')}: the lowest mean a_w of {len(table)} candidates on {cfg['seat']} over "
             f"{len(cfg['scenarios'])} runs with {constraint_text(cfg)}; {summary}.")
     best_fcl = out_dir / "best.fcl"
-    tmp = best_fcl.with_name("best.fcl.tmp")
-    tmp.write_text(ov.variant_text(enc, pick["c"], note=note))
-    os.replace(tmp, best_fcl)
+    files.write_atomic(best_fcl, ov.variant_text(enc, pick["c"], note=note), mode=None)
     gen = fuzzygen(best_fcl, out_dir / "tables")
     fields = ["candidate", "mean_a_w_mps2", "mean_vdv_mps175", "max_travel_m", "end_stop_impacts", "feasible"]
-    with open(out_dir / "sweep.csv.tmp", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
-        w.writeheader()
-        w.writerows(table)
-    os.replace(out_dir / "sweep.csv.tmp", out_dir / "sweep.csv")
+    f = io.StringIO(newline="")
+    w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
+    w.writeheader()
+    w.writerows(table)
+    files.write_atomic(out_dir / "sweep.csv", f.getvalue(), mode=None)
     result = {"baseline": kind, "seat": cfg["seat"], "spec": cfg.get("spec_path"), "n_candidates": len(table),
               "pick": {k: v for k, v in pick.items() if k != "c"}, "controller": ov.describe(pick["c"]),
               "holdout_seeds": cfg.get("holdout_seeds"), "holdout_mean_a_w_mps2": h_aw, "holdout": h_sum, "summary": summary,

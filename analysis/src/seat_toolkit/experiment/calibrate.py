@@ -33,11 +33,11 @@ import argparse
 import itertools
 import json
 import math
-import os
 import sys
 import tomllib
 from pathlib import Path
 
+from seat_toolkit import files
 from seat_toolkit.constants import PAPER_PSD_PEAK_HZ, PASSIVE
 from seat_toolkit.experiment import cli_options
 from seat_toolkit.experiment.spec import PROFILES, Spec, SpecError, _line_of, expand_range, format_value, make_run
@@ -334,9 +334,7 @@ def evaluate(cal: dict, rows: list, points: list | None = None) -> dict:
 
 
 def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + f".tmp.{os.getpid()}")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    files.write_atomic(path, text, mode=None)
 
 
 def render_md(cal: dict, ev: dict) -> str:
@@ -434,10 +432,10 @@ def plot(cal: dict, ev: dict, path: Path) -> None:
     axs[0].legend(fontsize=6)
     fig.suptitle("plant calibration: seed mean (line) and seed range (band); chosen value dotted")
     fig.tight_layout()
-    tmp = path.with_name(path.name + f".tmp.{os.getpid()}.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
+    try:
+        files.write_with(path, lambda tmp: fig.savefig(tmp, dpi=110), mode=None)
+    finally:
+        plt.close(fig)
 
 
 def chosen_toml(cal: dict, ev: dict) -> str:

@@ -3,8 +3,8 @@ result.json and report.md (formats: :mod:`seat_toolkit.experiment.optimize`)."""
 from __future__ import annotations
 
 import csv
+import io
 import json
-import os
 import textwrap
 from pathlib import Path
 
@@ -12,7 +12,7 @@ from seat_toolkit.experiment import optimize_vars as ov
 from seat_toolkit.experiment.optimize_ga import PENALTY
 from seat_toolkit.experiment.optimize_spec import OBJECTIVES, constraint_text
 from seat_toolkit.fcl import variant as fcl
-from seat_toolkit.files import write_atomic
+from seat_toolkit.files import write_atomic, write_with
 
 HISTORY_FIELDS = ["generation", "n_evals", "hypervolume", "hv_gain_pct_over_window", "n_front",
                   "best_feasible", "best_f1", "best_f2", "best_max_violation", "norm_f1", "norm_f2"]
@@ -53,10 +53,10 @@ def convergence_png(path: Path, history: list, objectives: list, title: str) -> 
     a2.legend(fontsize=8)
     a2.grid(alpha=0.3)
     fig.tight_layout()
-    tmp = path.with_name(path.name + ".tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
+    try:
+        write_with(path, lambda tmp: fig.savefig(tmp, dpi=110), mode=None)
+    finally:
+        plt.close(fig)
 
 
 def _mean(rows, key):
@@ -83,15 +83,15 @@ def _scenario_table(scenarios: list, before: list, after: list) -> list:
 
 
 def _front_csv(path: Path, front: list, objectives: list) -> None:
-    with open(path.with_name(path.name + ".tmp"), "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow([OBJECTIVES[o][0] for o in objectives] +
-                   ["rules", "scale_e", "scale_ec", "out_centres_Nspm"])
-        for it in front:
-            d = ov.describe(it["c"])
-            w.writerow(it["F"] + [" ".join(map(str, d["rules"])), d["scale_e"], d["scale_ec"],
-                                  " ".join(f"{v:g}" for v in d["out_centres_Nspm"] or [])])
-    os.replace(path.with_name(path.name + ".tmp"), path)
+    f = io.StringIO(newline="")
+    w = csv.writer(f)
+    w.writerow([OBJECTIVES[o][0] for o in objectives] +
+               ["rules", "scale_e", "scale_ec", "out_centres_Nspm"])
+    for it in front:
+        d = ov.describe(it["c"])
+        w.writerow(it["F"] + [" ".join(map(str, d["rules"])), d["scale_e"], d["scale_ec"],
+                              " ".join(f"{v:g}" for v in d["out_centres_Nspm"] or [])])
+    write_atomic(path, f.getvalue(), mode=None)
 
 
 def write_results(cfg: dict, ctx: dict, search: dict, base: dict, best: dict, rows: dict) -> dict:

@@ -10,10 +10,10 @@ import csv
 import html
 import io
 import math
-import os
 import statistics
 from pathlib import Path
 
+from seat_toolkit import files
 from seat_toolkit.constants import PAPER
 from seat_toolkit.experiment import bench_step
 from seat_toolkit.experiment import recommend as rc
@@ -55,12 +55,11 @@ def csv_rows(table: list) -> list:
 
 def write_csv(table: list, path: Path) -> None:
     """Write ``candidates.csv`` at ``path`` (temporary name + rename)."""
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=csv_columns())
-        w.writeheader()
-        w.writerows(csv_rows(table))
-    os.replace(tmp, path)
+    f = io.StringIO(newline="")
+    w = csv.DictWriter(f, fieldnames=csv_columns())
+    w.writeheader()
+    w.writerows(csv_rows(table))
+    files.write_atomic(path, f.getvalue(), mode=None)
 
 
 def pareto_front(points: list) -> list:

@@ -33,10 +33,10 @@ import os
 import signal
 import stat
 import sys
-import tempfile
 import threading
 from pathlib import Path
 
+from seat_toolkit import files
 from seat_toolkit.experiment import cli_options, paths, runner
 from seat_toolkit.experiment.spec import Spec, load_spec
 
@@ -65,9 +65,6 @@ class Interrupted(BaseException):
 
 
 _SIG = {"held": 0, "pending": None}
-#: this process's umask (read once, at import: os.umask can only read it by setting it)
-_UMASK = os.umask(0o022)
-os.umask(_UMASK)
 
 
 def _on_signal(signum, frame):  # noqa: ARG001 - signal handler signature
@@ -237,22 +234,6 @@ def columns_of(rows: list) -> list:
     return cols
 
 
-@contextlib.contextmanager
-def _temp_beside(path: Path):
-    """A new temporary file name next to ``path`` (unique to this process: ``tempfile``), removed on exit
-    unless it was renamed onto ``path``."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        os.fchmod(fd, 0o666 & ~_UMASK)                  # the mode open() would give (mkstemp's is 0600)
-    finally:
-        os.close(fd)
-    try:
-        yield tmp
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-
-
 def write_table(rows: list, out_dir: Path) -> tuple:
     """Write ``results.csv`` and ``results.parquet`` atomically (a temporary file of this process + rename);
     return the paths."""
@@ -263,13 +244,15 @@ def write_table(rows: list, out_dir: Path) -> tuple:
 
     cols = columns_of(rows)
     csv_path, pq_path = out_dir / "results.csv", out_dir / "results.parquet"
-    with _temp_beside(csv_path) as tmp:
+
+    def w_csv(tmp: Path) -> None:
         with open(tmp, "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
             w.writeheader()
             for r in rows:
                 w.writerow({c: ("" if r.get(c) is None else r.get(c)) for c in cols})
-        os.replace(tmp, csv_path)
+
+    files.write_with(csv_path, w_csv, mode=None)
     table = {}
     for c in cols:
         vals = [r.get(c) for r in rows]
@@ -279,9 +262,7 @@ def write_table(rows: list, out_dir: Path) -> tuple:
         elif kinds - {str}:
             vals = [None if v is None else str(v) for v in vals]
         table[c] = vals
-    with _temp_beside(pq_path) as tmp:
-        pq.write_table(pa.table(table), tmp)
-        os.replace(tmp, pq_path)
+    files.write_with(pq_path, lambda tmp: pq.write_table(pa.table(table), tmp), mode=None)
     return csv_path, pq_path
 
 

@@ -52,7 +52,6 @@ import hashlib
 import json
 import os
 import re
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -61,7 +60,7 @@ from pathlib import Path
 
 from seat_toolkit.cli_parser import Parser
 from seat_toolkit.experiment import paths
-from seat_toolkit.files import write_atomic
+from seat_toolkit.files import copy_atomic, write_atomic
 
 #: target -> (platform tree, CMake target, files built in <tree>/bin, folder in the candidate)
 TARGETS = {
@@ -183,13 +182,6 @@ def _candidate(fcl: Path, cdir: Path, sha: str, source: str) -> Candidate:
 
 
 
-def _copy_atomic(src: Path, dst: Path) -> None:
-    """Copy ``src`` (with its mode) to ``dst`` through a temporary name and a rename."""
-    tmp = dst.with_name(f".{dst.name}.tmp{os.getpid()}")
-    shutil.copy2(src, tmp)
-    os.replace(tmp, dst)
-
-
 def generate_tables(fcl: Path) -> dict:
     """``tools/fuzzygen FCL`` into a temporary folder: {file name: bytes} of ``fuzzy_tables.{h,c}``, .fis, .fll.
 
@@ -260,7 +252,7 @@ def _build_targets(cdir: Path, sha: str, spec_hash: int, todo: list, source: str
             folder.mkdir(exist_ok=True)
             (cdir / f"{t}.json").unlink(missing_ok=True)
             for name in TARGETS[t][2]:
-                _copy_atomic(tree / "bin" / name, folder / name)
+                copy_atomic(tree / "bin" / name, folder / name)
             stamp = {"target": t, "fcl_sha256": sha, "spec_hash16": spec_hash, "source_sha256": source,
                      "files": list(TARGETS[t][2]), "built_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
             write_atomic(cdir / f"{t}.json", (json.dumps(stamp, indent=1) + "\n").encode())

@@ -14,15 +14,13 @@ the upper end of the Wk weighting, since the readers refuse rates below 160 Hz).
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
 from scipy import signal
 
-from seat_toolkit import logs
+from seat_toolkit import files, logs
 from seat_toolkit.logs import csv_text
 from seat_toolkit.logs.validate import MIN_FIELD_FS_HZ
 
@@ -193,18 +191,17 @@ def write_floor_file(path, acc_mps2: np.ndarray, fs_hz: float = FLOOR_FS_HZ) -> 
         The rate, Hz (the plant's grid: 1000).
     """
     p = Path(path)
-    if p.is_symlink() or (p.exists() and not p.is_file()):
-        raise BenchError(f"{p}: exists and is not a regular file; not replaced")
+    why = files.refusal(p)
+    if why:
+        raise BenchError(f"{p}: {why}")
     t = np.arange(acc_mps2.size, dtype=np.float64) / fs_hz
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", dir=p.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
+
+    def write(tmp: Path) -> None:
+        with open(tmp, "w") as f:
             f.write("t_s,floor_acc_mps2\n")
             np.savetxt(f, np.column_stack([t, acc_mps2]), fmt="%.17g", delimiter=",")
-        os.replace(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+
+    files.write_with(p, write, mode=None)
     return p
 
 

@@ -58,6 +58,7 @@ import subprocess
 import sys
 import time
 
+from seat_toolkit import files
 from seat_toolkit.cli_parser import Parser
 from seat_toolkit.constants import SEMI_ACTIVE
 from seat_toolkit.sil import timer as sil_timer
@@ -209,9 +210,7 @@ def finish(a, out, res, t0, quiet=False):
     res["ok"] = ok
     skipped = ok and (res.get("realtime_verdict") or {}).get("status") == "skip"
     res["line"] = line
-    with open(os.path.join(out, "result.json.tmp"), "w") as f:
-        json.dump(res, f, indent=1)
-    os.replace(os.path.join(out, "result.json.tmp"), os.path.join(out, "result.json"))
+    files.write_atomic(os.path.join(out, "result.json"), json.dumps(res, indent=1), mode=None)
     with open(os.path.join(out, "result.txt"), "w") as f:
         f.write(line + "\n")
     if not quiet:
