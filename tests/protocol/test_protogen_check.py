@@ -108,3 +108,24 @@ def test_check_fails_on_stale_frame_code_and_follows_the_dbc_ranges(tree):
     assert protogen(tree).returncode == 0
     assert "#define SEAT_DAMPER_CMD_ECU_MODE_MAX 3U" in (tree / FRAME_OUTPUTS[0]).read_text()
     assert "#define SEAT_ECU_STATUS_ECU_MODE_MAX 2U" in (tree / FRAME_OUTPUTS[0]).read_text()
+
+
+@pytest.mark.parametrize("kind", ["symlink", "fifo", "folder"])
+def test_generated_file_not_a_regular_file_is_refused(tree, kind):
+    """A link, FIFO or folder where a generated file goes: one line naming it, exit 2, no file of the tree
+    written or replaced (before: a link was replaced by a file, a folder raised a traceback mid-write)."""
+    import os
+
+    rel = RECORD_OUTPUTS[1]
+    p = tree / rel
+    (tree / "keep.h").write_text("user's file\n")
+    p.unlink()
+    {"symlink": lambda: os.symlink(tree / "keep.h", p), "fifo": lambda: os.mkfifo(p), "folder": p.mkdir}[kind]()
+    before = {q: (q.lstat().st_mtime_ns, q.read_bytes() if q.is_file() and not q.is_symlink() else None)
+              for q in tree.rglob("*") if not q.is_fifo()}
+    r = protogen(tree)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1 and rel in lines[0] and "not replaced" in lines[0], r.stderr
+    assert {q: (q.lstat().st_mtime_ns, q.read_bytes() if q.is_file() and not q.is_symlink() else None)
+            for q in tree.rglob("*") if not q.is_fifo()} == before
+    assert (tree / "keep.h").read_text() == "user's file\n"

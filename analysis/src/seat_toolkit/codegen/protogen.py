@@ -41,7 +41,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ..files import write_atomic
+from ..files import refusal, write_atomic
 from ..cli_parser import Parser
 from .bus_lcm import render_bus_lcm, render_sil_dbc
 from .frames_c import render_frames_c, render_frames_h
@@ -226,6 +226,9 @@ def regenerate(root: Path, check: bool) -> int:
             if code == 0:
                 print(f"protogen: {len(want)} generated files up to date")
             return code
+        refused = next(((f, why) for f in sorted(want) if (why := refusal(root / f))), None)
+        if refused:                     # a link, folder or FIFO where a generated file goes: nothing written
+            raise GenError(f"{refused[0]}: {refused[1]}")
         replace(root, stage, want, extra)
         print(f"protogen: wrote {len(want)} files ({len(stale)} changed, {len(extra)} removed)")
     return 0
