@@ -54,3 +54,24 @@ def test_other_inputs_are_left_out_and_the_sentences_name_the_input():
     assert d.startswith("They disagree") and "ranks it 2 of 2" in d
     bench["log"] = {"source": "/x/floor.mf4", "duration_s": 61.5, "floor_a_w_mps2": 1.234}
     assert bench_step.sentence(bench).startswith("On the measured floor floor.mf4 (61.5 s, floor a_w 1.234 m/s²")
+
+
+def test_the_ranking_reads_the_same_in_markdown_and_html():
+    """One row formatter: the Markdown table of recommendation.md and the HTML table of index.html carry the
+    same cells (worked out by hand for the winner), in the ranking's order."""
+    import html
+    import re
+
+    from seat_toolkit.experiment import recommend_report as rr
+
+    bench = {"input": "iso7096:EM6", "class": "EM6", "log": None, "ranking": bench_step.rank(_rows(), "iso7096:EM6")}
+    md = [ln for ln in bench_step.markdown(bench, None).splitlines() if ln.startswith("| ")]
+    md_cells = [[c.strip() for c in ln.strip("|").split("|")] for ln in md]
+    rec = {"bench": {"sentence": "s", "disagreement": "d", "ranking": bench["ranking"], "input": bench["input"]}}
+    page = rr.bench_section_html(rec)
+    html_cells = [[html.unescape(c) for c in re.findall(r"<t[hd]>(.*?)</t[hd]>", tr)]
+                  for tr in re.findall(r"<tr>(.*?)</tr>", page)]
+    assert md_cells == html_cells and md_cells[0] == bench_step.RANKING_HEADER
+    assert md_cells[1] == ["1", "sas with seat_fuzzy.fcl", "firmware", "0x441C", "0.400", "0.800", "0.400", "a_w",
+                           "0", "10.0", "yes"]
+    assert [r[1] for r in md_cells[1:]] == ["sas with seat_fuzzy.fcl", "ps", "ps_qzss"]

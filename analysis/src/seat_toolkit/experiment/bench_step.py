@@ -19,10 +19,13 @@ import math
 import statistics
 from pathlib import Path
 
-__all__ = ["bench_config", "candidate_key", "rank", "run", "sentence", "disagreement", "markdown", "summary", "attach",
-           "section_html"]
+__all__ = ["bench_config", "candidate_key", "rank", "run", "sentence", "disagreement", "RANKING_HEADER",
+           "ranking_rows", "markdown", "summary", "attach"]
 
 PASSIVE_BASE = "ps"
+#: the columns of the bench's ranking table (``recommendation.md`` and ``index.html``: :func:`ranking_rows`)
+RANKING_HEADER = ["rank", "candidate", "controller", "SpecHash", "a_w m/s²", "VDV m/s^1.75", "SEAT", "governs",
+                  "end-stop impacts", "max travel mm", "eligible"]
 
 
 def bench_config(quick: bool, workers: int | None = None):
@@ -171,16 +174,24 @@ def disagreement(rec: dict | None, bench: dict) -> str:
             "spectrum: check the tuning on a measured floor (`tools/experiment --floor LOG`).")
 
 
+def ranking_rows(ranking: list) -> list:
+    """The rows (strings, :data:`RANKING_HEADER`) of the bench's ranking table, best first: the one formatter of
+    both its Markdown and its HTML table."""
+    rows = []
+    for i, e in enumerate(ranking, 1):
+        sh = f"0x{int(e['spec_hash']):04X}" if e["spec_hash"] not in ("", None) else "-"
+        rows.append([str(i), _name(e), e["controller"], sh, f"{e['a_w_mps2']:.3f}", f"{e['vdv_mps175']:.3f}",
+                     f"{e['seat_factor']:.3f}", e["governing_metric"], str(e["end_stop_impacts"]),
+                     f"{e['max_travel_m'] * 1e3:.1f}", "yes" if e["eligible"] else "no"])
+    return rows
+
+
 def markdown(bench: dict, rec: dict | None) -> str:
     """The bench section of ``recommendation.md``: the headline, the agreement, the ranking table."""
-    lines = [f"## The seat bench ({bench['input']})", "", sentence(bench), "", disagreement(rec, bench), "",
-             "| rank | candidate | controller | SpecHash | a_w m/s² | VDV m/s^1.75 | SEAT | governs | end-stop impacts "
-             "| max travel mm | eligible |", "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for i, e in enumerate(bench["ranking"], 1):
-        sh = f"0x{int(e['spec_hash']):04X}" if e["spec_hash"] not in ("", None) else "-"
-        lines.append(f"| {i} | {_name(e)} | {e['controller']} | {sh} | {e['a_w_mps2']:.3f} | {e['vdv_mps175']:.3f} | "
-                     f"{e['seat_factor']:.3f} | {e['governing_metric']} | {e['end_stop_impacts']} | "
-                     f"{e['max_travel_m'] * 1e3:.1f} | {'yes' if e['eligible'] else 'no'} |")
+    from seat_toolkit.experiment.recommend_report import md_table   # that module imports this one
+
+    lines = [f"## The seat bench ({bench['input']})", "", sentence(bench), "", disagreement(rec, bench), ""]
+    lines += md_table(RANKING_HEADER, ranking_rows(bench["ranking"]))
     lines += ["", "Means over the light and heavy test person and the seeds; SEAT from the mean a_w (ISO 10326-1). "
               "The damping test, the transmissibility curves and the acceptance limits (none public: no verdict) "
               "are in `bench/bench.md` and `bench/index.html`.", ""]
@@ -210,26 +221,3 @@ def attach(rec: dict | None, bench: dict | None) -> dict | None:
         rec["sentence"] = f"{sentence(bench)} On the calibrated roller: {rec['roller_sentence']}"
         rec["markdown"] = f"**{rec['sentence']}**\n\n" + rec["markdown"]
     return rec
-
-
-def section_html(rec: dict | None) -> str:
-    """The bench's part of ``index.html``'s recommendation section ('' without a bench)."""
-    import html
-
-    b = (rec or {}).get("bench")
-    if not b:
-        return ""
-    head = ["rank", "candidate", "controller", "SpecHash", "a_w m/s²", "VDV m/s^1.75", "SEAT", "governs",
-            "end-stop impacts", "max travel mm", "eligible"]
-    rows = []
-    for i, e in enumerate(b["ranking"], 1):
-        sh = f"0x{int(e['spec_hash']):04X}" if e["spec_hash"] not in ("", None) else "-"
-        rows.append([str(i), _name(e), e["controller"], sh, f"{e['a_w_mps2']:.3f}", f"{e['vdv_mps175']:.3f}",
-                     f"{e['seat_factor']:.3f}", e["governing_metric"], str(e["end_stop_impacts"]),
-                     f"{e['max_travel_m'] * 1e3:.1f}", "yes" if e["eligible"] else "no"])
-    table = ("<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in head) + "</tr>"
-             + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
-             + "</table>")
-    return (f'<h3 id="bench">The seat bench ({html.escape(b["input"])})</h3><p><strong>{html.escape(b["sentence"])}'
-            f"</strong></p><p>{html.escape(b['disagreement'])}</p>{table}<p>The damping test, the transmissibility "
-            'curves and the acceptance limits: <a href="bench/index.html">bench/index.html</a>.</p>')

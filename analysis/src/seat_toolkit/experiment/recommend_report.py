@@ -185,7 +185,8 @@ def method_text(quick: bool, duration_s: float, seeds=rc.SEEDS) -> str:
             "lumbar injury; the Annex C constants from the public description in phonometry 3.3.0, REFERENCE.md).")
 
 
-def _md_table(header: list, rows: list) -> list:
+def md_table(header: list, rows: list) -> list:
+    """The lines of a Markdown table: the header, the rule, one line per row (cells as they are)."""
     return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + ["| " + " | ".join(r) + " |" for r in rows]
 
 
@@ -239,11 +240,11 @@ def markdown(rec: dict, table: list, quick: bool, duration_s: float, pp: list | 
     L += ([f"- {rec['reason_detail']}"] if rec.get("reason_detail") else []) + [""]
     L += ["Figure: `index.html` (a_w against VDV per candidate). Every value: mean ± seed spread; the per-candidate "
           "numbers with their `_sd` columns: `calibrated/candidates.csv`.", ""]
-    L += _md_table(HEADER, table_rows(table)) + [""]
+    L += md_table(HEADER, table_rows(table)) + [""]
     L += ["## Exposure: the hours of operation until the 2002/44/EC action and limit values", "",
           "The least over the envelope of each seed, mean ± seed spread; VDV extrapolated from the run's "
           f"record length (vdv_duration_s); A(8) and VDV of that worst point for a day of {rc.DAY_H:g} h.", ""]
-    L += _md_table(HOURS_HEADER, hours_rows(table)) + ["", method_text(quick, duration_s), ""]
+    L += md_table(HOURS_HEADER, hours_rows(table)) + ["", method_text(quick, duration_s), ""]
     flagged = [e for e in table if e["note"]]
     if flagged:
         L += ["Notes: " + "; ".join(f"{e['key']}: {e['note']}" for e in flagged) + ".", ""]
@@ -266,10 +267,24 @@ def _code_spans(text: str) -> str:
     return "".join(f"<code>{html.escape(p)}</code>" if i % 2 else html.escape(p) for i, p in enumerate(parts))
 
 
-def _html_table(header: list, rows: list) -> str:
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in header)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
+def html_table(header: list, rows: list) -> str:
+    """The one HTML table of the experiment's ``index.html``: a header row, then one row per list of cells
+    (each cell ``str()``-ed and escaped)."""
+    head = "".join(f"<th>{html.escape(str(c))}</th>" for c in header)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in r) + "</tr>" for r in rows)
     return f"<table><tr>{head}</tr>{body}</table>"
+
+
+def bench_section_html(rec: dict | None) -> str:
+    """The bench's part of ``index.html``'s recommendation section ('' without a bench): its headline, the
+    agreement, the ranking (:func:`seat_toolkit.experiment.bench_step.ranking_rows`)."""
+    b = (rec or {}).get("bench")
+    if not b:
+        return ""
+    table = html_table(bench_step.RANKING_HEADER, bench_step.ranking_rows(b["ranking"]))
+    return (f'<h3 id="bench">The seat bench ({html.escape(b["input"])})</h3><p><strong>{html.escape(b["sentence"])}'
+            f"</strong></p><p>{html.escape(b['disagreement'])}</p>{table}<p>The damping test, the transmissibility "
+            'curves and the acceptance limits: <a href="bench/index.html">bench/index.html</a>.</p>')
 
 
 def section_html(rec: dict | None) -> str:
@@ -285,11 +300,11 @@ def section_html(rec: dict | None) -> str:
     verdicts = "".join(f"<li>{html.escape(v)}</li>" for v in [b["sentence"] for b in r.get("baselines", [])]
                        + ([r["reason_detail"]] if r.get("reason_detail") else []))
     return (f'<section id="recommendation"><h2>Recommendation</h2><p><strong>{html.escape(rec["sentence"])}'
-            f"</strong></p>{fig}<ul>{verdicts}</ul>{_html_table(HEADER, rec['rows'])}"
+            f"</strong></p>{fig}<ul>{verdicts}</ul>{html_table(HEADER, rec['rows'])}"
             "<h3>Exposure: hours until the 2002/44/EC action and limit values</h3>"
-            f"{_html_table(HOURS_HEADER, rec['hours_rows'])}<p>{_code_spans(rec['method'])} "
+            f"{html_table(HOURS_HEADER, rec['hours_rows'])}<p>{_code_spans(rec['method'])} "
             "Also in <code>recommendation.md</code> and <code>calibrated/candidates.csv</code>.</p>"
-            f"{bench_step.section_html(rec)}</section>")
+            f"{bench_section_html(rec)}</section>")
 
 
 def summarise(rows: list, index: list, cands: list, quick: bool, duration_s: float, exposure="auto") -> dict:

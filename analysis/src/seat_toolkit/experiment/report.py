@@ -307,12 +307,6 @@ def comparison_md(s: dict) -> str:
     return "\n".join(L) + "\n"
 
 
-def _table_html(rows, header) -> str:
-    h = "".join(f"<th>{html.escape(str(c))}</th>" for c in header)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in r) + "</tr>" for r in rows)
-    return f"<table><tr>{h}</tr>{body}</table>"
-
-
 #: Human captions of the plots (keys of :func:`_plots`).
 PLOT_CAPTIONS = {
     "time": "Seat vertical acceleration (unweighted) over the last 10 s of each run at the paper's operating point "
@@ -361,7 +355,7 @@ def _point_table(pp: dict) -> str:
             else:
                 cells.append(_f(float(v), nd) if isinstance(v, (int, float)) and not isinstance(v, bool) else "n/a")
         rows.append(cells)
-    return _table_html(rows, ["seat"] + [h for _, h, _ in POINT_COLUMNS])
+    return recommend_report.html_table(["seat"] + [h for _, h, _ in POINT_COLUMNS], rows)
 
 
 def _comparison_html(comparison: str) -> str:
@@ -395,7 +389,7 @@ def page_sections(s: dict, plots: dict, comparison: str) -> list:
         ("Paper operating point", _point_table(s["paper_point"])),
         ("Plots", figs),
         ("", _comparison_html(comparison)),        # its own heading: "Ours vs the paper"
-        ("Timings", _table_html(timing_rows, ["step", "wall time s"]) if timing_rows else "<p>n/a</p>"),
+        ("Timings", recommend_report.html_table(["step", "wall time s"], timing_rows) if timing_rows else "<p>n/a</p>"),
     ]
 
 
