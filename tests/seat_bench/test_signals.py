@@ -35,6 +35,27 @@ def test_resampler_refuses_a_rate_off_every_small_ratio():
         floor_log.resample_to_grid(np.zeros(100), 1000.0 / 1.0005003)
 
 
+def test_the_two_resamplers_are_two_jobs():
+    """The rate the floor grid refuses (no small ratio to 1000 Hz) the summary's weighting takes: up by the
+    integer factor 2 to 1999 Hz, >= 1 kHz, on the log's exact time base (scipy's resample_poly as the reference);
+    a 2 kHz log the grid brings down to 1 kHz, the summary leaves as it is."""
+    from scipy import signal
+
+    from seat_toolkit.analysis import summary
+
+    fs = 1000.0 / 1.0005003
+    x = np.sin(2 * math.pi * 7.3 * np.arange(2000) / fs)
+    cols, fs_out, factor = summary._resampled({"t_s": np.arange(2000) / fs, "seat_acc_mps2": x}, fs)
+    assert factor == 2 and fs_out == pytest.approx(2 * fs)
+    assert np.array_equal(cols["seat_acc_mps2"], signal.resample_poly(x, 2, 1))
+    assert np.array_equal(cols["t_s"], np.arange(4000) / (2 * fs))
+    with pytest.raises(floor_log.BenchError):
+        floor_log.resample_to_grid(x, fs)
+    x2 = np.zeros(4000)
+    assert floor_log.resample_to_grid(x2, 2000.0).size == 2000
+    assert summary._resampled({"t_s": np.arange(4000) / 2000.0, "seat_acc_mps2": x2}, 2000.0)[2] == 1
+
+
 def test_seat_of_a_scaled_pair_is_the_scale():
     fs = 1000.0
     x = signals.broadband_floor(30.0, 4, fs)

@@ -269,7 +269,11 @@ def _wrap(path, fn, *a, **kw):
 
 def _resampled(cols: dict, fs_hz: float):
     """Columns resampled by an integer factor up to >= :data:`RESAMPLE_TO_HZ` (scipy.signal.resample_poly,
-    band-limited interpolation); unchanged at or above it.  Returns ``(cols, fs_hz, factor)``."""
+    band-limited interpolation); unchanged at or above it.  Returns ``(cols, fs_hz, factor)``.
+
+    Not :func:`seat_toolkit.seat_bench.floor_log.resample_to_grid` (the plant's exact 1 kHz grid): the weighting
+    needs a rate of at least 1 kHz, not exactly 1 kHz, and an integer up-factor takes every logged rate with its
+    time base exact, where the grid resampler refuses (or rounds to 1 ppm) a rate with no small ratio to 1000 Hz."""
     # The rate comes from time stamps parsed to float64: epoch stamps (t ~ 1.7e9 s, spacing 2.4e-7 s) put
     # up to ~1e-6 relative error on a 1 kHz log's rate; such a log is at RESAMPLE_TO_HZ, not below it.
     factor = int(math.ceil(RESAMPLE_TO_HZ / fs_hz * (1 - RATE_REL_TOL)))

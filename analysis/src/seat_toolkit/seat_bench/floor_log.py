@@ -150,6 +150,10 @@ def _checked(p: Path, t: np.ndarray, x: np.ndarray, fs: float) -> tuple:
 def resample_to_grid(x: np.ndarray, fs_hz: float, out_fs_hz: float = FLOOR_FS_HZ) -> np.ndarray:
     """`x` sampled at `fs_hz` resampled to `out_fs_hz` (:func:`scipy.signal.resample_poly`, see the module).
 
+    Not :func:`seat_toolkit.analysis.summary._resampled` (an integer up-factor to at least 1 kHz, for the
+    weighting): the plant reads its floor sample by sample on a fixed 1 ms grid, so the rate must become exactly
+    `out_fs_hz`, down as well as up.
+
     Parameters
     ----------
     x : ndarray
