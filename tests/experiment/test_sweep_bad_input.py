@@ -201,6 +201,31 @@ def test_spec_tools_bad_out(tmp_path, tool, out, pattern, snapshot):
     assert snapshot(tmp_path) == before
 
 
+#: an output file of each spec tool in its -o folder
+SPEC_TOOL_OUTPUT = {"optimize": "best.fcl", "calibrate": "calibration.md"}
+
+
+@pytest.mark.parametrize("tool", sorted(SPEC_TOOLS))
+@pytest.mark.parametrize("kind", ["symlink", "fifo", "folder"])
+def test_spec_tools_output_file_in_the_way(tmp_path, tool, kind, snapshot):
+    """An output file that is a link, FIFO or folder: one line naming it, exit 2 before any run, nothing
+    replaced (before: a link was replaced by the file after the whole search, a folder ended in a traceback)."""
+    exe, spec = SPEC_TOOLS[tool]
+    out = tmp_path / "out"
+    out.mkdir()
+    name = SPEC_TOOL_OUTPUT[tool]
+    {"symlink": lambda: os.symlink(_file(tmp_path), out / name), "fifo": lambda: os.mkfifo(out / name),
+     "folder": lambda: (out / name).mkdir()}[kind]()
+    before = snapshot(tmp_path)
+    p = subprocess.run([str(exe), str(spec), "-o", str(out), "--no-progress"], capture_output=True, text=True,
+                       timeout=120, cwd=tmp_path)
+    lines = p.stderr.strip().splitlines()
+    assert p.returncode == 2 and len(lines) == 1 and p.stdout == "", (p.returncode, p.stdout, p.stderr)
+    assert lines[0].startswith(f"{exe.relative_to(TOP)}: -o {out}: {name} is ") and lines[0].endswith(
+        "not a regular file: not replaced"), lines[0]
+    assert snapshot(tmp_path) == before
+
+
 # ./tools/experiment (the main job) checks its options before it builds, runs or writes anything
 EXPERIMENT_CASES = [
     ("unknown-option", lambda d: ["--bogus"], r"unrecognized arguments: --bogus"),

@@ -142,13 +142,13 @@ def _write(kind: str, cfg: dict, ctx: dict, table: list, pick: dict, hold) -> di
               "pick": {k: v for k, v in pick.items() if k != "c"}, "controller": ov.describe(pick["c"]),
               "holdout_seeds": cfg.get("holdout_seeds"), "holdout_mean_a_w_mps2": h_aw, "holdout": h_sum, "summary": summary,
               "best_fcl": str(best_fcl), "fuzzygen_exit": gen.returncode, "fuzzygen_stderr": gen.stderr.strip()[-2000:]}
-    (out_dir / "result.json").write_text(json.dumps(result, indent=2) + "\n")
+    files.write_atomic(out_dir / "result.json", json.dumps(result, indent=2) + "\n", mode=None)
     lines = [f"# Baseline `{kind}`: {cfg['seat']}, {len(cfg['scenarios'])} runs", "", note, "",
              "| candidate | mean a_w (m/s²) | mean VDV (m/s^1.75) | max travel (mm) | end-stop impacts | feasible |",
              "|---|---|---|---|---|---|"]
     for t in sorted(table, key=lambda t: t["mean_a_w_mps2"]):
         lines.append(f"| {t['candidate']} | {t['mean_a_w_mps2']:.4f} | {t['mean_vdv_mps175']:.3f} | "
                      f"{1e3 * t['max_travel_m']:.1f} | {t['end_stop_impacts']} | {t['feasible']} |")
-    (out_dir / "report.md").write_text("\n".join(lines) + "\n")
+    files.write_atomic(out_dir / "report.md", "\n".join(lines) + "\n", mode=None)
     result["fuzzygen_exit"] = gen.returncode
     return result

@@ -44,6 +44,8 @@ from seat_toolkit.experiment.spec import PROFILES, Spec, SpecError, _line_of, ex
 
 TARGET_KEYS = {"psd_peak_m2ps3": (1e-6, 100.0), "psd_tolerance": (0.01, 1.0), "e_p95_max_m": (1e-4, 0.2),
                "ec_p95_max_mps": (1e-3, 5.0), "floor_a_w_max_mps2": (0.01, 50.0)}
+#: the files written into the output folder (besides sweep/), each through a temporary name and a rename
+OUTPUTS = ("calibration.json", "calibration.md", "chosen.toml", "calibration.png")
 OBJ_KEYS = {"prior_weight": (0.0, 10.0), "hinge_scale": (1e-3, 10.0)}
 
 
@@ -459,7 +461,8 @@ def main(argv=None) -> int:
                             formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     ap.add_argument("spec", help="calibration spec (TOML), e.g. plant_sim/calibration/calibrate.toml")
     cli_options.add_shared(ap, out_help="output folder (calibration.{json,md,png}, chosen.toml, sweep/)")
-    a, cal, status = cli_options.parse_checked(ap, argv, load_calibration_spec)
+    a, cal, status = cli_options.parse_checked(ap, argv, load_calibration_spec,
+                                               out_check=cli_options.files_problem(OUTPUTS))
     if status is not None:
         return status
     plant = cli_options.plant_of(a)

@@ -11,6 +11,7 @@ import argparse
 import os
 from pathlib import Path
 
+from seat_toolkit import files
 from seat_toolkit.cli_parser import Parser  # noqa: F401  (the spec tools' parser: cli_options.Parser)
 from seat_toolkit.experiment import paths
 
@@ -103,6 +104,19 @@ def out_problem(out: str) -> str | None:
                 return f"-o {out}: {'is' if q == p else f'{q} is'} not a folder"
             return None
     return None
+
+
+def files_problem(names):
+    """An ``out_check`` for :func:`parse_checked`: the first output file of ``names`` (in the folder) that is a
+    link, folder, FIFO or device, which the tool would not replace (:func:`seat_toolkit.files.refusal`), as one
+    line ``-o DIR: NAME is ...``, or None; checked before any run."""
+    def check(out) -> str | None:
+        for name in names:
+            why = files.refusal(Path(out) / name)
+            if why:
+                return f"-o {out}: {name} {why}"
+        return None
+    return check
 
 
 def parse_checked(ap: Parser, argv, load, out_check=None):

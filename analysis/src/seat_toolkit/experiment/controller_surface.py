@@ -143,15 +143,12 @@ def main(argv: list[str] | None = None) -> int:
         return ap.fail(f"--grid must be in 2..2001, got {a.grid}")
     if not 0 <= a.random <= 10_000_000:
         return ap.fail(f"--random must be in 0..10000000, got {a.random}")
-    problem = cli_options.out_problem(a.out)
+    problem = cli_options.out_problem(a.out) or cli_options.files_problem(OUTPUTS)(a.out)
     if problem:
         return ap.fail(problem)
     if a.eval is not None and not (a.eval.is_file() and os.access(a.eval, os.X_OK)):
         return ap.fail(f"--eval {a.eval}: not an executable file")
     a.out = Path(a.out)
-    refused = next(((n, w) for n in OUTPUTS if (w := files.refusal(a.out / n))), None)
-    if refused:
-        return ap.fail(f"-o {a.out}: {refused[0]} {refused[1]}")
     exe = find_eval(a.eval)
     fw = run_grid(exe, a.grid, False)
     ref = run_grid(exe, a.grid, True)

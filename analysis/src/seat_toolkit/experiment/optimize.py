@@ -82,6 +82,10 @@ from seat_toolkit.fcl import variant as fcl
 __all__ = ["PENALTY", "SpecError", "load_opt_spec", "constraint_text", "n_constraints", "score", "objective_values",
            "scenario_runs", "initial_population", "generation_items", "optimize", "main"]
 
+#: the files written into the output folder (a baseline writes sweep.csv, not front.csv or convergence.png),
+#: each through a temporary name and a rename (the tables/ are tools/fuzzygen's)
+OUTPUTS = ("best.fcl", "front.csv", "convergence.png", "result.json", "report.md", "sweep.csv")
+
 
 def initial_population(cfg: dict):
     """The seeded first generation (:func:`optimize_vars.initial_population`)."""
@@ -236,7 +240,7 @@ def _main(argv) -> int:
                 raise SpecError(f"{f}: {e} (a seed_fcls controller)") from None
         return cfg
 
-    a, cfg, status = cli_options.parse_checked(ap, argv, load)
+    a, cfg, status = cli_options.parse_checked(ap, argv, load, out_check=cli_options.files_problem(OUTPUTS))
     if status is not None:
         return status
     plant = cli_options.plant_of(a)
