@@ -43,6 +43,8 @@ MCU_HZ = 168e6     # STM32F405 SYSCLK (firmware/port/stm32f405/board.h)
 PERIOD_S = 1e-3
 FLASH_WS = 5       # STM32F405 at 168 MHz, 2.7..3.6 V (RM0090 Table 10)
 GOAL_FUZZY = 300
+#: the benchmark's record (written through a temporary name and a rename; a link, folder or FIFO there is refused)
+TARGET_JSON = TOP / "out/bench/target.json"
 GOAL_TICK = 1000
 MODES = {0: "INIT", 1: "NORMAL", 2: "FAILSAFE"}
 TRACED_TICKS = (60, 61, 100)  # NORMAL, NORMAL, NORMAL + status frames
@@ -259,6 +261,9 @@ def parse_args(argv):
     a = ap.parse_args(argv)
     if a.shift < 7:
         sys.exit("bench target: --shift must be >= 7 (one instruction must span more than 2 SysTick counts)")
+    why = files.refusal(TARGET_JSON)
+    if why:                             # before the build and the measurement: nothing written
+        sys.exit(ap.fail(f"{TARGET_JSON.relative_to(TOP)} {why}"))
     return a
 
 
@@ -437,7 +442,7 @@ def main(argv=None) -> int:
     p = period_figures(m)
     cyc = cycle_figures(m, image)
     result = result_of(a, image, m, p, cyc)
-    out = TOP / "out/bench/target.json"
+    out = TARGET_JSON
     out.parent.mkdir(parents=True, exist_ok=True)
     files.write_atomic(out, json.dumps(result, indent=2) + "\n", mode=None)
     print_report(result, m, p, cyc)

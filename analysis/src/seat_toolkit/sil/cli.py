@@ -164,6 +164,9 @@ def check_args(ap, a):
                  "PRIO fifo1..fifo99|other)")
     if not a.out or (os.path.exists(a.out) and not os.path.isdir(a.out)):
         ap.error(f"--out '{a.out}': must name a folder (it holds the run's files)")
+    why = files.refusal(os.path.join(a.out, "result.json"))
+    if why:
+        ap.error(f"--out {a.out}: result.json {why}")
     if a.inject is not None:
         why = check_inject(a, find_build(a.build))
         if why:
