@@ -103,3 +103,28 @@ def test_floor_file_in_the_way_is_refused(tmp_path, kind):
     with pytest.raises(floor_log.BenchError, match=r"out: .*not a regular file: not replaced"):
         floor_log.write_floor_file(p, np.zeros(10))
     assert _listing(tmp_path) == before and keep.read_text() == "user's file\n"
+
+
+def test_replace_folder_whole_and_keeps_what_it_is_told(tmp_path):
+    """The new folder in place of the old one, the named subfolders of the old one carried over (a link of that
+    name is not), nothing else of the old one left, no side folder left."""
+    out, stage = tmp_path / "rep", tmp_path / ".rep.partial"
+    (out / "controller").mkdir(parents=True)
+    (out / "controller" / "f.txt").write_text("old controller\n")
+    (out / "stale.txt").write_text("old\n")
+    os.symlink(out / "controller", out / "sensitivity")
+    stage.mkdir()
+    (stage / "index.html").write_text("new\n")
+    files.replace_folder(stage, out, keep=("controller", "sensitivity"))
+    assert sorted(q.name for q in tmp_path.iterdir()) == ["rep"]
+    assert _listing(out) == [("controller", False, True), ("controller/f.txt", False, False),
+                             ("index.html", False, False)]
+    stage.mkdir()
+    (stage / "index.html").write_text("newer\n")
+    files.replace_folder(stage, out)                     # no keep: the old folder goes as a whole
+    assert _listing(out) == [("index.html", False, False)] and (out / "index.html").read_text() == "newer\n"
+    assert sorted(q.name for q in tmp_path.iterdir()) == ["rep"]
+    fresh = tmp_path / "new"
+    (tmp_path / ".new.partial").mkdir()
+    files.replace_folder(tmp_path / ".new.partial", fresh)
+    assert fresh.is_dir() and sorted(q.name for q in tmp_path.iterdir()) == ["new", "rep"]

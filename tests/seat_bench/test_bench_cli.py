@@ -59,3 +59,27 @@ def test_quick_bench_on_a_linear_seat(tmp_path, fake_plant, capsys):
         assert (out / name).is_file(), name
     md = (out / "bench.md").read_text()
     assert "no verdict (no public limit)" in md and "not public" in md
+
+
+@pytest.mark.parametrize("name", ["bench.csv", "seat_factor.png", "floors/field_floor.csv"])
+@pytest.mark.parametrize("kind", ["symlink", "fifo", "folder"])
+def test_output_file_in_the_way_exit_2(tmp_path, fake_plant, capsys, snapshot, name, kind):
+    """An output file of the bench that is a link, FIFO or folder: one line naming it, exit 2, before any run
+    and before the floor log is read; nothing replaced (before: the figures were written through a link, a
+    folder ended in a traceback after the whole bench)."""
+    import os
+
+    out = tmp_path / "bench"
+    (out / "floors").mkdir(parents=True)
+    (tmp_path / "keep.txt").write_text("user's file\n")
+    log = tmp_path / "floor.csv"
+    log.write_text("t,acc\n" + "".join(f"{k / 1000.0!r},0.0\n" for k in range(12000)))
+    p = out / name
+    {"symlink": lambda: os.symlink(tmp_path / "keep.txt", p), "fifo": lambda: os.mkfifo(p), "folder": p.mkdir}[kind]()
+    before = snapshot(tmp_path)
+    rc = cli.main(["--quick", "--seats", "ps", "--floor", str(log), "--time-col", "t", "--floor-col", "acc",
+                   "-o", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and err[0].startswith(f"seat_bench: -o {out}: {name} is "), err
+    assert err[0].endswith("not a regular file: not replaced")
+    assert snapshot(tmp_path) == before

@@ -12,6 +12,7 @@ and the link kept).
 - :func:`copy_atomic`: a copy of another file, with its permission bits.
 - :func:`write_set`: several files as one set: all or none (fuzzygen's tables and exports).
 - :func:`refusal`: why a target would be refused (for a check before any work), or None.
+- :func:`replace_folder`: a finished folder (written beside it) in place of an output folder.
 """
 from __future__ import annotations
 
@@ -21,8 +22,8 @@ import shutil
 import tempfile
 from pathlib import Path
 
-__all__ = ["WriteFailed", "copy_atomic", "open_mode", "refusal", "write_atomic", "write_set", "write_target",
-           "write_with"]
+__all__ = ["WriteFailed", "copy_atomic", "open_mode", "refusal", "replace_folder", "write_atomic", "write_set",
+           "write_target", "write_with"]
 
 _UMASK = os.umask(0o022)
 os.umask(_UMASK)
@@ -230,3 +231,31 @@ def write_set(files: dict, follow_links: bool = False) -> None:
                  else "nothing changed (the files renamed before it were restored)")
         reason = getattr(err, "strerror", None) or err.__class__.__name__
         raise WriteFailed(f"cannot rename onto {failed}: {reason}; {state}") from None
+
+
+def replace_folder(stage, out, keep=()) -> None:
+    """Make the finished folder ``stage`` (in ``out``'s folder) the folder ``out``: first the subfolders of the
+    old ``out`` named in ``keep`` (real folders, not links, that ``stage`` lacks) are moved into ``stage``; then
+    the old ``out`` is renamed aside, ``stage`` renamed to ``out`` and the old one removed, so that ``out`` is
+    a whole folder, old or new, at every moment but between two renames.
+
+    Parameters
+    ----------
+    stage : path-like
+        The new folder, on the same file system as ``out``.
+    out : path-like
+        The output folder (absent, or a folder; the callers refuse a link there before any work).
+    keep : iterable of str
+        Names of ``out``'s subfolders another step wrote that the new folder keeps.
+    """
+    stage, out = Path(stage), Path(out)
+    old = None
+    if os.path.lexists(out):
+        for name in keep:
+            if (out / name).is_dir() and not (out / name).is_symlink() and not os.path.lexists(stage / name):
+                os.replace(out / name, stage / name)
+        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
+        os.rename(out, old / "x")
+    os.rename(stage, out)
+    if old:
+        shutil.rmtree(old, ignore_errors=True)

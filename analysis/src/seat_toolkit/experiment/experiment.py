@@ -31,6 +31,7 @@ import time
 import tomllib
 from pathlib import Path
 
+from seat_toolkit import files
 from seat_toolkit.experiment import bench_step, check, cli_options, paths, recommend, recommend_report, report
 from seat_toolkit.experiment.spec import Spec, build_runs, make_run
 from seat_toolkit.experiment.sweep import dask_client, run_stoppable, run_sweep
@@ -91,12 +92,7 @@ def replace_report(tmp: Path, out: Path) -> None:
         The report folder (``-o``); replaced, except its ``controller/`` and ``sensitivity/`` (moved into the
         new report) that tools/experiment's other steps wrote there.
     """
-    if out.exists():
-        for name in KEPT:
-            if (out / name).is_dir() and not (out / name).is_symlink() and not (tmp / name).exists():
-                os.replace(out / name, tmp / name)
-        shutil.rmtree(out)
-    os.replace(tmp, out)
+    files.replace_folder(tmp, out, keep=KEPT)
 
 
 def run_recommendation(plan: list, work: Path, client, plant: str, progress: bool) -> tuple:

@@ -35,7 +35,6 @@ from __future__ import annotations
 import functools
 import json
 import math
-import os
 import re
 import shutil
 import subprocess
@@ -44,6 +43,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from seat_toolkit import files
 from seat_toolkit.experiment import cli_options, paths
 from seat_toolkit.experiment.sensitivity_set import (COMPONENT_SETS, COMPONENTS, paper_values,  # noqa: F401
                                                      variation_set, variations)
@@ -268,14 +268,9 @@ def write_study(stage: Path, args, vs: list, rows: list, plant: Path, wall: floa
 
 
 def swap_into_place(stage: Path, out: Path) -> None:
-    """Rename the finished folder ``stage`` to ``out`` (an existing ``out`` is replaced as a whole)."""
-    old = None
-    if out.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
-        os.rename(out, old / "x")
-    os.rename(stage, out)
-    if old:
-        shutil.rmtree(old, ignore_errors=True)
+    """Rename the finished folder ``stage`` to ``out`` (an existing ``out`` is replaced as a whole:
+    :func:`seat_toolkit.files.replace_folder`)."""
+    files.replace_folder(stage, out)
 
 
 def main(argv=None) -> int:

@@ -8,19 +8,19 @@ Exit 0 when every run finished, 1 when a run failed (listed in bench.md, the oth
 """
 from __future__ import annotations
 
-import shutil
 import sys
 import tempfile
 import time
 from pathlib import Path
 
+from seat_toolkit import files
 from seat_toolkit.cli_parser import Parser
 from seat_toolkit.experiment import paths
 from seat_toolkit.seat_bench import limits
 from seat_toolkit.seat_bench.bench import BenchConfig, run_bench
 from seat_toolkit.seat_bench.floor_log import BenchError, prepare_floor_log
 from seat_toolkit.seat_bench.plant import candidates
-from seat_toolkit.seat_bench.report import write_outputs
+from seat_toolkit.seat_bench.report import OUTPUTS, write_outputs
 
 SEATS = ("ps", "ps_qzss", "sas", "sas_qzss")
 
@@ -73,6 +73,10 @@ def _check(a) -> None:
     out = Path(a.out)
     if out.is_symlink() or (out.exists() and not out.is_dir()):
         raise BenchError(f"-o {out}: exists and is not a folder")
+    for name in OUTPUTS + (("floors/field_floor.csv",) if a.floor else ()):
+        why = files.refusal(out / name)
+        if why:
+            raise BenchError(f"-o {out}: {name} {why}")
     plant = paths.plant_path()
     if not plant.exists():
         raise BenchError(f"{plant}: no roller_plant; build it (cmake --build --preset release --target roller_plant)")
@@ -114,7 +118,7 @@ def main(argv=None) -> int:
             if floor_file is not None:   # the resampled log kept beside the results
                 (out / "floors").mkdir(exist_ok=True)
                 kept = out / "floors" / "field_floor.csv"
-                shutil.move(str(floor_file), kept)
+                files.copy_atomic(floor_file, kept)
                 floor_file = kept
             res = run_bench(cands, out, a.cls, str(floor_file) if floor_file else None,
                             f"log:{Path(a.floor).name} ({info['fs_in_hz']:.6g} Hz -> 1 kHz)" if a.floor else None,

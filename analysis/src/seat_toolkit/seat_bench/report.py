@@ -12,9 +12,12 @@ import numpy as np
 
 from seat_toolkit.seat_bench import limits
 from seat_toolkit.seat_bench.bench import COLUMNS, BenchResult
-from seat_toolkit.files import write_atomic
+from seat_toolkit.files import write_atomic, write_with
 
 __all__ = ["write_outputs", "seat_summary", "fmt"]
+
+#: the files :func:`write_outputs` writes into the bench's folder (each through a temporary name and a rename)
+OUTPUTS = ("bench.csv", "bench.md", "index.html", "transmissibility.png", "seat_factor.png")
 
 
 def fmt(v, digits: int = 4) -> str:
@@ -80,8 +83,10 @@ def _plot_curves(res: BenchResult, out: Path) -> str | None:
     axc.set_xlabel("frequency, Hz")
     axc.set_ylim(0, 1.05)
     fig.tight_layout()
-    fig.savefig(out / "transmissibility.png", dpi=110)
-    plt.close(fig)
+    try:
+        write_with(out / "transmissibility.png", lambda p: fig.savefig(p, dpi=110), mode=None)
+    finally:
+        plt.close(fig)
     return "transmissibility.png"
 
 
@@ -105,8 +110,10 @@ def _plot_seat(summary: list, out: Path) -> str | None:
     ax.set_ylabel("SEAT factor")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(out / "seat_factor.png", dpi=110)
-    plt.close(fig)
+    try:
+        write_with(out / "seat_factor.png", lambda p: fig.savefig(p, dpi=110), mode=None)
+    finally:
+        plt.close(fig)
     return "seat_factor.png"
 
 
