@@ -311,11 +311,6 @@ def outputs(spec: Spec, fcl: Path, out_dir: Path, export_dir: Path) -> dict[Path
     }
 
 
-def write_atomic(path: Path, text: str) -> None:
-    """Write via a temporary file in the same folder, then rename (never a partial output; a link followed)."""
-    write_all({path: text})
-
-
 #: Longest file-name component most file systems take (ext4, tmpfs, xfs: NAME_MAX = 255 bytes).
 NAME_MAX_BYTES = 255
 
