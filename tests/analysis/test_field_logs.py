@@ -168,3 +168,30 @@ def test_logger_csv_with_bom_and_crlf(tmp_path):
     a = summary.summarize(plain, time_col="time", acc_col="accZ")
     b = summary.summarize(bom, time_col="time", acc_col="accZ")
     assert b.a_w_mps2 == a.a_w_mps2 and b.n_samples == a.n_samples
+
+
+def test_a_dc_coupled_logger_with_1_g_gives_the_figures_of_the_vibration(tmp_path, capsys):
+    """A data logger whose accelerometer is DC-coupled logs the vibration plus 1 g (and an offset on the floor
+    channel). The weightings' band-limiting passes no DC, so ISO 2631-1 and -5 figures are those of the vibration
+    alone; a causal filter started at rest would instead turn the 1 g into a start transient (a_w +70 %, VDV x5
+    on this record). Reference: the same log without the offset."""
+    t = np.arange(int(DURATION_S * 512)) / 512.0
+    paths = {}
+    for name, g, off in (("ac", 0.0, 0.0), ("dc", 9.80665, -0.37)):
+        p = tmp_path / f"{name}.csv"
+        with open(p, "w") as fh:
+            fh.write("time,accZ,accFloorZ\n")
+            np.savetxt(fh, np.column_stack([t, seat_signal(t) + g, floor_signal(t) + g + off]), fmt="%.9g",
+                       delimiter=",")
+        paths[name] = p
+    out = {}
+    for name, p in paths.items():
+        assert cli.main(["summary", "--json", str(p), "--time-col", "time", "--acc-col", "accZ",
+                         "--floor-col", "accFloorZ"]) == 0
+        out[name] = json.loads(capsys.readouterr().out)[0]
+    for k in ("a_w_mps2", "rms_mps2", "vdv_mps175", "mtvv_mps2", "crest_factor", "iso2631_5_dz_mps2",
+              "floor_a_w_mps2", "seat_factor", "psd_peak_m2ps3"):
+        assert out["dc"][k] == pytest.approx(out["ac"][k], rel=1e-6), k
+    assert out["ac"]["a_w_mps2"] == pytest.approx(A_W_TABLE, rel=0.02)
+    note = next(n for n in out["dc"]["notes"] if n.startswith("mean removed"))
+    assert "seat 9.807 m/s^2" in note and "floor 9.437 m/s^2" in note

@@ -118,3 +118,21 @@ def test_a_plant_record_npy_is_read_by_its_floor_field(tmp_path):
     assert np.array_equal(x2, 0.5 * multisine(t))
     with pytest.raises(floor_log.BenchError, match="--time-col applies to CSV"):
         floor_log.read_floor_log(tmp_path / "rec.npy", time_col="t_s")
+
+
+def test_a_dc_coupled_floor_log_drives_the_seat_with_its_vibration_only(tmp_path):
+    """A floor accelerometer that logs 1 g plus an offset: the floor file is the vibration alone (the log's mean
+    removed and reported), equal to the file of the same log without the offset; driven into the seat as floor
+    acceleration the 1 g would act as a change of gravity."""
+    t = np.arange(int(40.0 * 512)) / 512.0
+    plain = write_csv(tmp_path / "ac.csv", 512.0)
+    dc = write_csv(tmp_path / "dc.csv", 512.0, rows=np.column_stack([t, multisine(t) + 9.80665 + 0.21]))
+    i_ac = floor_log.prepare_floor_log(plain, tmp_path / "a.csv", time_col="time", floor_col="acc_floor")
+    i_dc = floor_log.prepare_floor_log(dc, tmp_path / "b.csv", time_col="time", floor_col="acc_floor")
+    # the multisine's own mean over 40 s is small but not zero; the offset is what the two means differ by
+    assert i_dc["mean_removed_mps2"] - i_ac["mean_removed_mps2"] == pytest.approx(10.01665, rel=1e-9)
+    a = np.loadtxt(tmp_path / "a.csv", delimiter=",", skiprows=1)
+    b = np.loadtxt(tmp_path / "b.csv", delimiter=",", skiprows=1)
+    assert np.array_equal(a[:, 0], b[:, 0])
+    assert np.max(np.abs(a[:, 1] - b[:, 1])) < 1e-9
+    assert abs(float(np.mean(b[:, 1]))) < 1e-3

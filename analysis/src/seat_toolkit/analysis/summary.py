@@ -287,6 +287,13 @@ def _resampled(cols: dict, fs_hz: float):
     return out, fs_hz * factor, factor
 
 
+def _mean_removed(cols: dict) -> tuple:
+    """``(columns, {name: mean})``: the acceleration columns (``*_mps2``, m/s^2) less their means, the rest as
+    they are."""
+    means = {k: float(np.mean(v)) for k, v in cols.items() if k.endswith("_mps2")}
+    return {k: (v - means[k] if k in means else v) for k, v in cols.items()}, means
+
+
 def summarize_columns(cols: dict, fs_hz: float, path="<array>", label=None, weighting="Wk",
                       resolution_hz=0.1, hours=8.0, keep_psd=False, keep_series=False, source: str = "",
                       resample: bool = False, career: exposure.Career = exposure.DEFAULT_CAREER) -> Summary:
@@ -299,8 +306,11 @@ def summarize_columns(cols: dict, fs_hz: float, path="<array>", label=None, weig
     fs_hz : float
         Sample rate in Hz.
     resample : bool
-        Field logs: refuse rates below ``logs.MIN_FIELD_FS_HZ`` and resample rates below
-        :data:`RESAMPLE_TO_HZ` up to it (noted in the summary).
+        Field logs: refuse rates below ``logs.MIN_FIELD_FS_HZ``, remove each acceleration's mean (noted in the
+        summary: a DC-coupled sensor logs 1 g or an offset, which a causal weighting started at rest would turn
+        into a start transient and the unweighted RMS would count; the weightings' band-limiting passes no DC,
+        so a vibration's figures do not change) and resample rates below :data:`RESAMPLE_TO_HZ` up to it
+        (noted).
     career : seat_toolkit.analysis.exposure.Career
         The working life ISO 2631-5's risk factor R is stated for (default: from age 20, 40 years of 240 days).
     """
@@ -312,6 +322,9 @@ def summarize_columns(cols: dict, fs_hz: float, path="<array>", label=None, weig
             if not fs_hz >= logs.MIN_FIELD_FS_HZ:
                 raise logs.LogError(path, f"sample rate {fs_hz:.6g} Hz too low (allowed >= {logs.MIN_FIELD_FS_HZ:g} "
                                           f"Hz: the {weighting} weighting spans up to 80 Hz)")
+            c, means = _mean_removed(c)
+            notes.append("mean removed before weighting: " + ", ".join(
+                f"{'floor' if 'floor' in k else 'seat'} {m:.4g} m/s^2" for k, m in means.items()))
             c, fs, factor = _resampled(c, fs_hz)
             if factor > 1:
                 notes.append(f"resampled {fs_hz:.6g} Hz x {factor} = {fs:.6g} Hz (scipy resample_poly) before "

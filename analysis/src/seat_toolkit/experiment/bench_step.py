@@ -105,7 +105,7 @@ def run(out_dir, quick: bool, plant=None, floor_log=None, time_col=None, floor_c
     -------
     dict
         ``input`` (the SEAT input's label), ``class`` (or None), ``log`` (``source``, ``duration_s``,
-        ``floor_a_w_mps2``; None without a log), ``ranking`` (:func:`rank`), ``rows``, ``failures``.
+        ``floor_a_w_mps2``, ``mean_removed_mps2``; None without a log), ``ranking`` (:func:`rank`), ``rows``, ``failures``.
     """
     from seat_toolkit import seat_bench
     from seat_toolkit.seat_bench import limits, report
@@ -121,7 +121,8 @@ def run(out_dir, quick: bool, plant=None, floor_log=None, time_col=None, floor_c
         info = seat_bench.prepare_floor_log(floor_log, floor_file, time_col, floor_col)
         label, cls = f"log:{Path(floor_log).name}", None
         res = seat_bench.run_bench(cands, out, floor_file=str(floor_file), floor_label=label, cfg=cfg)
-        log = {"source": str(floor_log), "duration_s": float(info["duration_s"])}
+        log = {"source": str(floor_log), "duration_s": float(info["duration_s"]),
+               "mean_removed_mps2": float(info["mean_removed_mps2"])}
     else:
         cls = limits.default_class()
         label = f"iso7096:{cls}"
@@ -145,7 +146,8 @@ def sentence(bench: dict) -> str:
     if bench["log"]:
         lg = bench["log"]
         where = (f"On the measured floor {Path(lg['source']).name} ({lg['duration_s']:.1f} s, floor a_w "
-                 f"{lg['floor_a_w_mps2']:.3f} m/s², the seat alone)")
+                 f"{lg['floor_a_w_mps2']:.3f} m/s², its mean {lg.get('mean_removed_mps2', 0.0):.3g} m/s² removed, "
+                 "the seat alone)")
     else:
         where = f"On the seat bench (ISO 7096 class {bench['class']}, the seat alone)"
     if not ok:

@@ -121,7 +121,8 @@ def main(argv=None) -> int:
                 files.copy_atomic(floor_file, kept)
                 floor_file = kept
             res = run_bench(cands, out, a.cls, str(floor_file) if floor_file else None,
-                            f"log:{Path(a.floor).name} ({info['fs_in_hz']:.6g} Hz -> 1 kHz)" if a.floor else None,
+                            f"log:{Path(a.floor).name} ({info['fs_in_hz']:.6g} Hz -> 1 kHz, mean {info['mean_removed_mps2']:.3g} "
+                            "m/s^2 removed)" if a.floor else None,
                             config(a))
     except BenchError as e:
         print(f"seat_bench: {e}", file=sys.stderr)

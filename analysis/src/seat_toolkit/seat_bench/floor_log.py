@@ -1,5 +1,9 @@
-"""A measured floor log as the plant's floor file: read (any log ``seat-analysis`` reads), checked, resampled to
-1 kHz, written as ``t_s,floor_acc_mps2``.
+"""A measured floor log as the plant's floor file: read (any log ``seat-analysis`` reads), checked, its mean
+removed, resampled to 1 kHz, written as ``t_s,floor_acc_mps2``.
+
+The mean: a vibrating cab floor has none (its velocity stays bounded), so a mean in the log is the sensor's (the
+1 g of a DC-coupled accelerometer, an offset); driven into the seat as floor acceleration it would act as a
+change of gravity (the seat would sag by m·mean/k).  It is removed and reported (``mean_removed_mps2``).
 
 Anti-alias method: :func:`scipy.signal.resample_poly` with the rational factor up/down = 1000 Hz / fs (exact for
 rates that are a ratio of integers up to 1000), whose FIR is scipy's default: a Kaiser-windowed sinc
@@ -215,9 +219,12 @@ def prepare_floor_log(path, out_path, time_col: str | None = None, floor_col: st
     Returns
     -------
     dict
-        ``source`` (the log), ``fs_in_hz``, ``duration_s`` (of the written file), ``n`` (samples written).
+        ``source`` (the log), ``fs_in_hz``, ``duration_s`` (of the written file), ``n`` (samples written),
+        ``mean_removed_mps2`` (the log's mean floor acceleration, m/s^2, removed before resampling).
     """
     t, x, fs = read_floor_log(path, time_col, floor_col)
-    y = resample_to_grid(x, fs)
+    mean_mps2 = float(np.mean(x))
+    y = resample_to_grid(x - mean_mps2, fs)
     write_floor_file(out_path, y)
-    return {"source": str(path), "fs_in_hz": fs, "duration_s": (y.size - 1) / FLOOR_FS_HZ, "n": int(y.size)}
+    return {"source": str(path), "fs_in_hz": fs, "duration_s": (y.size - 1) / FLOOR_FS_HZ, "n": int(y.size),
+            "mean_removed_mps2": mean_mps2}
