@@ -77,6 +77,10 @@ target_link_libraries(plant_core PUBLIC seat_protocol seat_ecu_app fuzzy_core se
 
 add_executable(roller_plant src/main.cpp)
 target_link_libraries(roller_plant PRIVATE plant_core CLI11::CLI11)
+# main.cpp runs the 1 kHz loop (run.h run_with, with the record writer's row sink inlined): compiled as the
+# plant is, so that the bench's and the simulator's steps inline into it (LTO does not inline across
+# different -m options) and its arithmetic obeys the same rules (no FMA).
+target_compile_options(roller_plant PRIVATE -O3 -fno-math-errno -ffp-contract=off $<${_plant_avx2}:-mavx2 -mno-fma>)
 target_compile_definitions(roller_plant PRIVATE PLANT_VERSION="${PROJECT_VERSION}+${_plant_git}"
                            PLANT_CODEGEN="$<IF:${_plant_avx2},avx2,sse2>$<${_plant_lto}:+lto>")
 # The C the plant links (the float controller reference fuzzy_ref, the firmware, the SIL link) under the same

@@ -14,12 +14,18 @@ extern "C" {
 namespace plant {
 
 void make_sensor_frame(const SensorSample &s, seat_can_frame_t *frame) {
-  double um = std::round(s.seat_defl_m * 1e6);  // round half away from zero
+  // Saturated first (NaN -> the maximum), then rounded half away from zero without a libm call: the same
+  // integer as saturating std::round(um) (the limits are integers, so rounding and saturation commute).
+  double um = s.seat_defl_m * 1e6;
   if (!(um <= SEAT_DEFLECTION_MAX_UM)) um = SEAT_DEFLECTION_MAX_UM;  // also catches NaN
   if (um < SEAT_DEFLECTION_MIN_UM) um = SEAT_DEFLECTION_MIN_UM;
+  int32_t q_um = static_cast<int32_t>(um);  // toward zero; |um| <= 2e5
+  const double frac = um - q_um;            // exact (|um| < 2^52)
+  if (frac >= 0.5) ++q_um;
+  else if (frac <= -0.5) --q_um;
   const uint16_t seq = static_cast<uint16_t>(static_cast<uint64_t>(s.k) & 0xFFFFu);
   const uint8_t alive = static_cast<uint8_t>(static_cast<uint64_t>(s.k) % SEAT_E2E_COUNTER_MODULUS);
-  seat_sensor_frame_build(frame, static_cast<int32_t>(um), seq, alive);
+  seat_sensor_frame_build(frame, q_um, seq, alive);
 }
 
 namespace {

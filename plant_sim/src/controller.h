@@ -53,9 +53,11 @@ class Controller {
   virtual void finish() {}
   /// JSON object text for the meta file.
   virtual std::string meta_json() const { return "{}"; }
-  /// Called after each step with that instant's outputs (the CSV row); bus controllers publish them
-  /// (LCM channel SEAT_PLANT_STATE) for logging. Default: nothing.
+  /// Called after each step with that instant's outputs (the CSV row) when wants_outputs(); bus controllers
+  /// publish them (LCM channel SEAT_PLANT_STATE) for logging. Default: nothing.
   virtual void on_outputs(double /*t_s*/, const Outputs & /*o*/) {}
+  /// Whether on_outputs() does anything (asked once per run, before the first step). Default: false.
+  virtual bool wants_outputs() const { return false; }
 };
 
 /// Options shared by the controllers.

@@ -75,6 +75,7 @@ class BusController : public plant::Controller {
     return r.c_semi_q4 / 16.0;
   }
 
+  bool wants_outputs() const override { return is_lcm_; }
   void on_outputs(double t_s, const plant::Outputs &o) override {
     if (!is_lcm_ || !link_) return;
     // the record's columns by name (generated: plant_record.h), and nothing else but the sequence number

@@ -422,6 +422,10 @@ struct Output {
       npy_w->commit_row();
       return;
     }
+    csv_row(t, o);
+  }
+  /// The CSV row (out of line: its formatter's frame is not set up for the .npy rows).
+  [[gnu::noinline]] void csv_row(double t, const plant::Outputs &o) {
     double r[plant::kRecordColumns];
     plant::record_row(t, o, r);
     char *p = csv->row_begin();
@@ -489,8 +493,8 @@ int run_into(const Cli &c, Setup &s, Output &out, plant::RunResult *res) {
       out.row(t, o);
     };
     const auto bar = [&](double fr) { prog(fr); };
-    *res = s.bench ? plant::run(*s.bench, s.ctrl.get(), s.P.sim.duration_s, row, bar)
-                   : plant::run(*s.sim, s.ctrl.get(), s.P.sim.duration_s, row, bar);
+    *res = s.bench ? plant::run_with(*s.bench, s.ctrl.get(), s.P.sim.duration_s, row, bar)
+                   : plant::run_with(*s.sim, s.ctrl.get(), s.P.sim.duration_s, row, bar);
   } catch (const std::exception &e) {
     const int sig = g_signal;
     out.abandon();

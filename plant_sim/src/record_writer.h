@@ -72,18 +72,19 @@ class CsvWriter {
 class NpyWriter {
  public:
   /// Writes to `f` (not owned, seekable) the record of the float64 fields named `fields`.
-  NpyWriter(std::FILE *f, std::vector<std::string> fields) : f_(f), fields_(std::move(fields)), buf_(kCap) {
+  NpyWriter(std::FILE *f, std::vector<std::string> fields)
+      : f_(f), fields_(std::move(fields)), n_cols_(fields_.size()), buf_(kCap) {
     const std::string h = header(0);
     ok_ = std::fwrite(h.data(), 1, h.size(), f_) == h.size();
   }
   /// Room for one row: a pointer to fields().size() doubles; then commit_row().
   double *row_begin() {
-    if (n_ + fields_.size() > kCap) flush();
+    if (n_ + n_cols_ > kCap) flush();
     return buf_.data() + n_;
   }
   /// Commits the row written at row_begin().
   void commit_row() {
-    n_ += fields_.size();
+    n_ += n_cols_;
     ++rows_;
   }
   /// Writes the buffered rows out; false when this or an earlier write failed.
@@ -123,6 +124,7 @@ class NpyWriter {
   static constexpr size_t kCap = 1 << 17;  ///< doubles (1 MiB)
   std::FILE *f_;
   std::vector<std::string> fields_;
+  size_t n_cols_;  ///< fields_.size() (per row: no vector arithmetic)
   std::vector<double> buf_;
   size_t n_ = 0;
   uint64_t rows_ = 0;
