@@ -418,8 +418,7 @@ struct Output {
   /// (48 bytes of scratch room), then ',' or the line end.
   void row(double t, const plant::Outputs &o) {
     if (npy) {
-      plant::record_row(t, o, npy_w->row_begin());
-      npy_w->commit_row();
+      npy_w->put_record_row(t, o);
       return;
     }
     csv_row(t, o);

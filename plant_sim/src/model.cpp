@@ -161,6 +161,8 @@ void Model::init_seat(const Params &p, Seat seat) {
   spring_.c_m = p.qzss.beta1 * spring_.b_m;                   // beta1 = c/b
   spring_.Z0_m = std::sqrt(spring_.c_m * spring_.c_m - (spring_.a_m - spring_.b_m) * (spring_.a_m - spring_.b_m));  // Eq. 14
   spring_.k_n_Npm = 0.5 * p.qzss.alpha * p.seat.k_s_Npm;      // alpha = 2 k_n / k_s
+  spring_.c2_m2 = spring_.c_m * spring_.c_m;
+  spring_.two_k_n_Npm = 2.0 * spring_.k_n_Npm;
   // [S6] weight adjustment: at the design point Z = Z0 the horizontal springs are horizontal (no vertical
   // force), so k_s (Z0 - Z_adj) = m_s g puts the static position exactly there.
   spring_.Z_adj_m = p.seat.weight_adjust ? spring_.Z0_m - p.seat.mass_kg * g_ / p.seat.k_s_Npm : 0.0;

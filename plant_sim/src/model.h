@@ -118,16 +118,18 @@ struct SeatSpring {
   double c_m = 0;       ///< link length c (Eq. 14), m
   double Z0_m = 0;      ///< compression at the design point, Z0 = sqrt(c^2 - (a - b)^2) (Eq. 14), m
   double Z_adj_m = 0;   ///< weight adjustment: shift of the vertical spring's free length [S6], m
+  double c2_m2 = 0;        ///< c^2 (= c_m * c_m, the product force() would form per call), m^2
+  double two_k_n_Npm = 0;  ///< 2 k_n (exact: a power of two times k_n), N/m
   /// Spring force pushing the seat up for compression Z (m), N (inline: hot path).
   double force(double Z_m) const {
     // [S1] F_v = k_s (Z - Z_adj)
     double F = k_s_Npm * (Z_m - Z_adj_m);
     if (qzss) {
       const double y = Z0_m - Z_m;                      // height above the horizontal-spring line (Eq. 16)
-      const double r = std::sqrt(c_m * c_m - y * y);    // a - x (Eq. 14)
+      const double r = std::sqrt(c2_m2 - y * y);        // a - x (Eq. 14)
       const double x = a_m - r;                         // horizontal spring length (Eq. 14)
       // [S3] F_n = 2 k_n (b - x) y / (a - x)  (Eq. 13, the vertical component of the two horizontal springs)
-      F += 2.0 * k_n_Npm * (b_m - x) * y / r;
+      F += two_k_n_Npm * (b_m - x) * y / r;
     }
     return F;
   }

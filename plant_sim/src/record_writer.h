@@ -6,6 +6,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -86,6 +87,17 @@ class NpyWriter {
   void commit_row() {
     n_ += n_cols_;
     ++rows_;
+  }
+  /// One row of the record (the writer made with kRecordColumnNames): t_s, then the Outputs' doubles as one
+  /// copy of the struct, which plant_record.h declares in the record's column order (both generated from
+  /// plant_sim/plant_record.toml; the same values as record_row(), one block move instead of a store per field).
+  void put_record_row(double t_s, const Outputs &o) {
+    static_assert(std::is_standard_layout_v<Outputs> && sizeof(Outputs) == (kRecordColumns - 1) * sizeof(double),
+                  "Outputs is the record's columns after t_s, all double, without padding");
+    double *r = row_begin();
+    r[0] = t_s;
+    std::memcpy(r + 1, &o, sizeof o);
+    commit_row();
   }
   /// Writes the buffered rows out; false when this or an earlier write failed.
   bool flush() {

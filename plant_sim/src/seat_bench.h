@@ -61,6 +61,9 @@ class SeatBench {
   double inv_m_, g_, c_s_;
   bool semi_, stops_;
   double tau_s_;
+  bool lag_;              ///< the damper lag [A1] acts: tau > 0 on a semi-active seat
+  double half_h_, h_sixth_;  ///< h/2, h/6 of the RK4 step, s (the same doubles as computed per stage)
+  double end_stop_m_, defl_limit_m_;  ///< seat.end_stop_m, seat.defl_limit_m, m
   double e_half_ = 0, e_full_ = 0;  ///< exp(-h/(2 tau)), exp(-h/tau) (tau > 0)
   double Y_static_m_;
   double Y_m_, Yd_mps_, C_Nspm_ = 0, C_cmd_Nspm_ = 0;
@@ -75,8 +78,11 @@ class SeatBench {
     bool on = false;
     double amp_mps2 = 0, omega = 0, s = 0, c = 0, s_half = 0, c_half = 0, s_full = 0, c_full = 0;
   } rot_;
-  static constexpr int64_t kAnchorSteps = 1000;
-  void anchor_phasor();
+  static constexpr int kAnchorSteps = 1000;
+  int anchor_left_ = kAnchorSteps;  ///< steps to the next anchor (k_ a multiple of kAnchorSteps)
+  /// Sets the phasor (and a_now_) from sin/cos of w t at the instant k.
+  void anchor_phasor(int64_t k);
+  void rk4_step(double a0, double am, double a1, bool first);
   bool k1_valid_ = false;
 
   /// The suspension force on the seat (up, without gravity), N; *F_stop the end-stop force along Y.
