@@ -95,9 +95,19 @@ static seat_e2e_status_t e2e_sequence(seat_e2e_rx_t *rx, uint8_t counter) {
     rx->last_counter = counter;
     status = SEAT_E2E_OK;
   } else {
-    // delta = (counter − last) mod 15, in 0…14.
-    const uint8_t delta = (uint8_t)((counter + SEAT_E2E_COUNTER_MODULUS - rx->last_counter) %
-                                    SEAT_E2E_COUNTER_MODULUS);
+    // delta = (counter − last) mod 15, in 0…14. counter is 0…14 (the caller rejected 15) and last_counter
+    // only ever holds an accepted counter, so counter + 15 − last is 1…29 (no uint8_t overflow) and one
+    // conditional subtraction of 15 reduces it: no division per frame. A last_counter above 14 (no frame
+    // can leave one; corrupted RAM) takes the division, with the result it always had.
+    uint8_t delta;
+    if (rx->last_counter <= (uint8_t)SEAT_E2E_COUNTER_MAX) {
+      delta = (uint8_t)((uint8_t)(counter + SEAT_E2E_COUNTER_MODULUS) - rx->last_counter);
+      if (delta >= SEAT_E2E_COUNTER_MODULUS) {
+        delta = (uint8_t)(delta - SEAT_E2E_COUNTER_MODULUS);
+      }
+    } else {
+      delta = (uint8_t)((counter + SEAT_E2E_COUNTER_MODULUS - rx->last_counter) % SEAT_E2E_COUNTER_MODULUS);
+    }
     if (delta == 0u) {
       status = SEAT_E2E_ERR_REPEATED;  // state unchanged
     } else {
