@@ -113,11 +113,18 @@ bool SeatBench::step_1ms(std::string *why) {
   // a_f at the stage times; at t_k it is the sample's (each value evaluated once: a sine costs a sin)
   if (n_sub_ == 1) {  // one step per ms (the ETD settings): stage fractions 0, 1/2, 1 of the interval
     const double a0 = a_now_valid_ ? a_now_ : floor_->at(k_, 0.0);
+    double am, a1, s1 = 0.0, c1 = 0.0;
     if (rot_.on) {  // sin(w t + d) = sin(w t) cos d + cos(w t) sin d
-      const double am = rot_.amp_mps2 * (rot_.s * rot_.c_half + rot_.c * rot_.s_half);
-      const double s1 = rot_.s * rot_.c_full + rot_.c * rot_.s_full;
-      const double c1 = rot_.c * rot_.c_full - rot_.s * rot_.s_full;
-      rk4_step(a0, am, rot_.amp_mps2 * s1, true);
+      am = rot_.amp_mps2 * (rot_.s * rot_.c_half + rot_.c * rot_.s_half);
+      s1 = rot_.s * rot_.c_full + rot_.c * rot_.s_full;
+      c1 = rot_.c * rot_.c_full - rot_.s * rot_.s_full;
+      a1 = rot_.amp_mps2 * s1;
+    } else {
+      am = floor_->at(k_, 0.5);
+      a1 = floor_->at(k_, 1.0);
+    }
+    rk4_step(a0, am, a1, true);
+    if (rot_.on) {
       if (--anchor_left_ == 0) {  // the next instant k_ + 1 is a multiple of kAnchorSteps
         anchor_left_ = kAnchorSteps;
         anchor_phasor(k_ + 1);
@@ -125,10 +132,6 @@ bool SeatBench::step_1ms(std::string *why) {
         rot_.s = s1;
         rot_.c = c1;
       }
-    } else {
-      const double am = floor_->at(k_, 0.5);
-      const double a1 = floor_->at(k_, 1.0);
-      rk4_step(a0, am, a1, true);
     }
     a_now_valid_ = true;  // the next instant's a_f is a(t_k + 1 ms) = a1 (exact: the fraction is 1)
   } else {
