@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <vector>
 
 #include "controller.h"
 #include "make_params.h"
@@ -203,6 +204,30 @@ TEST(Controllers, FirmwareSeesQuantisedFrames) {
   EXPECT_EQ(m.deflection_um, 12346);
   EXPECT_EQ(m.sample_seq, uint16_t(70000 & 0xFFFF));
   EXPECT_EQ(m.alive_counter, 70000 % 15);
+}
+
+// The sensor frame's quantiser against the contract's own words (controller.h): the deflection in um rounded
+// half away from zero by libm's std::round, then saturated to +-200 000 um (NaN to the maximum); over exact
+// half-micrometres, their neighbours one ulp away, both signs, the saturation edges and non-finite values.
+TEST(Controllers, SensorQuantiserRoundsHalfAwayThenSaturates) {
+  std::vector<double> xs = {0.0, -0.0, 0.2, -0.2, 0.1999995, -0.1999995, 0.2000004, -0.2000004, 0.2000006,
+                            -0.2000006, 1.0, -1.0, 1e300, -1e300, std::nan(""), HUGE_VAL, -HUGE_VAL};
+  for (int i = -4000; i <= 4000; ++i) {
+    const double x = (i + 0.5) * 1e-6;  // near a half micrometre (x * 1e6 lands on, or an ulp beside, k + 0.5)
+    xs.insert(xs.end(), {x, std::nextafter(x, 1.0), std::nextafter(x, -1.0), i * 1e-6 + 0.4999999e-6});
+  }
+  for (int i = -200; i <= 200; ++i) xs.push_back(i * 1.0001e-3);  // across the whole range
+  for (const double x : xs) {
+    double want = std::round(x * 1e6);
+    if (!(want <= SEAT_DEFLECTION_MAX_UM)) want = SEAT_DEFLECTION_MAX_UM;
+    if (want < SEAT_DEFLECTION_MIN_UM) want = SEAT_DEFLECTION_MIN_UM;
+    SensorSample s{1, 1e-3, x, 0.0};
+    seat_can_frame_t f;
+    make_sensor_frame(s, &f);
+    seat_sensor_msg_t m;
+    ASSERT_TRUE(seat_e2e_accepted(seat_sensor_frame_decode(nullptr, &f, &m)));
+    EXPECT_EQ(m.deflection_um, static_cast<int32_t>(want)) << "x = " << x;
+  }
 }
 
 TEST(Controllers, FloatSpecOverride) {
