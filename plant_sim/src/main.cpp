@@ -418,10 +418,13 @@ struct Output {
   /// (48 bytes of scratch room), then ',' or the line end.
   void row(double t, const plant::Outputs &o) {
     if (npy) {
-      plant::record_row(t, o, npy_w->row_begin());
-      npy_w->commit_row();
+      npy_w->put_record_row(t, o);
       return;
     }
+    csv_row(t, o);
+  }
+  /// The CSV row (out of line: its formatter's frame is not set up for the .npy rows).
+  [[gnu::noinline]] void csv_row(double t, const plant::Outputs &o) {
     double r[plant::kRecordColumns];
     plant::record_row(t, o, r);
     char *p = csv->row_begin();
@@ -489,8 +492,8 @@ int run_into(const Cli &c, Setup &s, Output &out, plant::RunResult *res) {
       out.row(t, o);
     };
     const auto bar = [&](double fr) { prog(fr); };
-    *res = s.bench ? plant::run(*s.bench, s.ctrl.get(), s.P.sim.duration_s, row, bar)
-                   : plant::run(*s.sim, s.ctrl.get(), s.P.sim.duration_s, row, bar);
+    *res = s.bench ? plant::run_with(*s.bench, s.ctrl.get(), s.P.sim.duration_s, row, bar)
+                   : plant::run_with(*s.sim, s.ctrl.get(), s.P.sim.duration_s, row, bar);
   } catch (const std::exception &e) {
     const int sig = g_signal;
     out.abandon();

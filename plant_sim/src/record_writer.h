@@ -6,6 +6,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -72,19 +73,31 @@ class CsvWriter {
 class NpyWriter {
  public:
   /// Writes to `f` (not owned, seekable) the record of the float64 fields named `fields`.
-  NpyWriter(std::FILE *f, std::vector<std::string> fields) : f_(f), fields_(std::move(fields)), buf_(kCap) {
+  NpyWriter(std::FILE *f, std::vector<std::string> fields)
+      : f_(f), fields_(std::move(fields)), n_cols_(fields_.size()), buf_(kCap) {
     const std::string h = header(0);
     ok_ = std::fwrite(h.data(), 1, h.size(), f_) == h.size();
   }
   /// Room for one row: a pointer to fields().size() doubles; then commit_row().
   double *row_begin() {
-    if (n_ + fields_.size() > kCap) flush();
+    if (n_ + n_cols_ > kCap) flush();
     return buf_.data() + n_;
   }
   /// Commits the row written at row_begin().
   void commit_row() {
-    n_ += fields_.size();
+    n_ += n_cols_;
     ++rows_;
+  }
+  /// One row of the record (the writer made with kRecordColumnNames): t_s, then the Outputs' doubles as one
+  /// copy of the struct, which plant_record.h declares in the record's column order (both generated from
+  /// plant_sim/plant_record.toml; the same values as record_row(), one block move instead of a store per field).
+  void put_record_row(double t_s, const Outputs &o) {
+    static_assert(std::is_standard_layout_v<Outputs> && sizeof(Outputs) == (kRecordColumns - 1) * sizeof(double),
+                  "Outputs is the record's columns after t_s, all double, without padding");
+    double *r = row_begin();
+    r[0] = t_s;
+    std::memcpy(r + 1, &o, sizeof o);
+    commit_row();
   }
   /// Writes the buffered rows out; false when this or an earlier write failed.
   bool flush() {
@@ -123,6 +136,7 @@ class NpyWriter {
   static constexpr size_t kCap = 1 << 17;  ///< doubles (1 MiB)
   std::FILE *f_;
   std::vector<std::string> fields_;
+  size_t n_cols_;  ///< fields_.size() (per row: no vector arithmetic)
   std::vector<double> buf_;
   size_t n_ = 0;
   uint64_t rows_ = 0;
