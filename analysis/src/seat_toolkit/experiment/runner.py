@@ -73,7 +73,8 @@ def plant_command(run: Run, plant: str, out_csv: str) -> list:
 
 def sil_args(run: Run, out_dir: str, plant: str, timeout_s: float) -> list:
     """The options of the SIL run (:func:`seat_toolkit.sil.cli.run`, the ``tools/sil`` command line) for a run with
-    transport ``sil-lcm`` / ``sil-vcan``: the binaries of ``plant``'s build, the plant killed after ``timeout_s``."""
+    transport ``sil-lcm`` / ``sil-vcan``: the binaries of ``plant``'s build, the plant killed after ``timeout_s``;
+    ``driver_mass`` and the run's ``set`` table as the plant's ``--set`` keys."""
     p = run.p
     bus = p["transport"].split("-", 1)[1]
     cmd = ["--bus", bus, "--seat", p["seat"], "--build", str(Path(plant).resolve().parent.parent)]
@@ -85,6 +86,10 @@ def sil_args(run: Run, out_dir: str, plant: str, timeout_s: float) -> list:
         cmd += ["--profile", p["profile"]]
     if "floor" in p:
         cmd += ["--floor", p["floor"]]
+    if "driver_mass" in p:                      # tools/sil has no --driver-mass: the plant's key
+        cmd += ["--set", f"seat.mass_kg={format_value(p['driver_mass'])}"]
+    for key, value in run.sets:
+        cmd += ["--set", f"{key}={format_value(value)}"]
     # --reference: the SIL run also runs the in-process --controller firmware run and compares bit for bit
     return cmd + ["--reference", "--timeout", f"{timeout_s:g}", "--out", out_dir]
 

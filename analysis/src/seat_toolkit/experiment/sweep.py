@@ -320,7 +320,8 @@ def run_batch(client, items, journal: Path, plant: str, keep_dir: str | None = N
     :class:`Interrupted`, ``KeyboardInterrupt``) the plants of a :class:`LocalPool` are killed
     (:func:`seat_toolkit.experiment.runner.stop_children`), the runs that finished are journalled and the
     exception goes on. ``analyse``: the figures of each run's record instead of the sweep's metrics
-    (:func:`seat_toolkit.experiment.runner.execute`). Returns ``{id: row}`` for all items.
+    (:func:`seat_toolkit.experiment.runner.execute`), one callable for every run or a dict ``{id: callable}``
+    (the seat bench's runs differ in what they measure). Returns ``{id: row}`` for all items.
     """
     done = {k: v for k, v in read_journal(journal, warn=desc).items() if v.get("status") == "ok"}
     results = {i: done[i] for _, i in items if i in done}
@@ -344,8 +345,8 @@ def run_batch(client, items, journal: Path, plant: str, keep_dir: str | None = N
     with open(journal, "a") as jf:
         try:
             for r, i in todo:
-                f = client.submit(runner.execute, r, i, plant, keep_dir, skip_s, None, analyse, key=f"run-{i}",
-                                  pure=False)
+                fn = analyse.get(i) if isinstance(analyse, dict) else analyse
+                f = client.submit(runner.execute, r, i, plant, keep_dir, skip_s, None, fn, key=f"run-{i}", pure=False)
                 futs[f] = (r, i)
             prefetch_imports(metrics=isinstance(client, LocalPool))
             for f in as_completed(list(futs)):

@@ -1,26 +1,33 @@
 """``tools/seat_bench``: the seat bench's command line.
 
     tools/seat_bench [--class EMn | --floor LOG [--time-col NAME] [--floor-col NAME]] [--seats S ...]
-                     [--specs FCL ...] [--bus lcm|vcan] [--quick] [--workers N] -o DIR
+                     [--specs FCL ...] [--bus lcm|vcan] [--quick] [--workers N | --scheduler ADDR] -o DIR
+
+The runs go through the sweep's runner (:func:`seat_toolkit.experiment.sweep.run_batch`): ``--workers`` threads on
+this machine (default 2) or the workers of the Dask scheduler ``--scheduler`` (they must see this checkout's plants
+and the floor files at the same paths). The outputs are built in a temporary folder beside DIR and moved into DIR at
+the end (:mod:`seat_toolkit.seat_bench.staging`).
 
 Bad input: one line on stderr naming the option, file or field and the allowed range, exit 2, nothing written.
-Exit 0 when every run finished, 1 when a run failed (listed in bench.md, the others reported).
+Exit 0 when every run finished, 1 when a run failed (listed in bench.md, the others reported). SIGINT, SIGTERM,
+SIGHUP: the running plants killed, one line (``seat_bench: interrupted by SIGINT; nothing written``), exit
+130/143/129; DIR as it was (a new DIR not created, an earlier bench's files untouched).
 """
 from __future__ import annotations
 
-import shutil
+import signal
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 from seat_toolkit.cli_parser import Parser
-from seat_toolkit.experiment import paths
+from seat_toolkit.experiment import cli_options, paths
 from seat_toolkit.seat_bench import limits
 from seat_toolkit.seat_bench.bench import BenchConfig, run_bench
 from seat_toolkit.seat_bench.floor_log import BenchError, prepare_floor_log
 from seat_toolkit.seat_bench.plant import candidates
 from seat_toolkit.seat_bench.report import write_outputs
+from seat_toolkit.seat_bench.staging import Staging, outputs_problem
 
 SEATS = ("ps", "ps_qzss", "sas", "sas_qzss")
 
@@ -50,8 +57,7 @@ def parser() -> Parser:
                     "(default 60; 10 with --quick)")
     ap.add_argument("--stroke-mm", type=float, default=80.0, help="the suspension stroke whose 40 %% is the damping "
                     "test's platform peak-to-peak displacement, mm (default 80: twice the calibrated end_stop_m)")
-    ap.add_argument("--workers", type=int, default=2, help="plant runs at a time (default 2)")
-    ap.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
+    cli_options.add_shared(ap, out_help="output folder", workers_default=2, plant=False, progress=False)
     return ap
 
 
@@ -73,6 +79,9 @@ def _check(a) -> None:
     out = Path(a.out)
     if out.is_symlink() or (out.exists() and not out.is_dir()):
         raise BenchError(f"-o {out}: exists and is not a folder")
+    problem = cli_options.out_problem(a.out) or outputs_problem(out)
+    if problem:
+        raise BenchError(problem)
     plant = paths.plant_path()
     if not plant.exists():
         raise BenchError(f"{plant}: no roller_plant; build it (cmake --build --preset release --target roller_plant)")
@@ -86,9 +95,23 @@ def config(a) -> BenchConfig:
     return BenchConfig(duration_s=a.duration or 60.0, workers=a.workers, stroke_m=a.stroke_mm / 1000.0)
 
 
-def main(argv=None) -> int:
+def _main(argv) -> int:
+    """The bench under the stop signals' handlers: a stop is one line and exit 128 + N, nothing left behind."""
+    from seat_toolkit.experiment.sweep import Interrupted
+
     a = parser().parse_args(argv)
+    state = {"committed": False}
+    try:
+        return _bench(a, state)
+    except Interrupted as e:
+        tail = f"the bench was complete and is in {a.out}" if state["committed"] else "nothing written"
+        print(f"seat_bench: interrupted by {signal.Signals(e.signum).name}; {tail}", file=sys.stderr)
+        return 128 + e.signum
+
+
+def _bench(a, state: dict) -> int:
     t0 = time.monotonic()
+    stage = None
     try:
         _check(a)
         from seat_toolkit import fcl as fcl_lib
@@ -98,35 +121,42 @@ def main(argv=None) -> int:
                 fcl_lib.load(Path(s))
             except Exception as e:  # noqa: BLE001 - the FCL reader's errors name the line
                 raise BenchError(f"--specs {s}: {str(e).splitlines()[0] if str(e) else type(e).__name__}") from None
-        with tempfile.TemporaryDirectory(prefix="seat_bench_floor.") as tmp:
-            floor_file = None
-            if a.floor:
-                floor_file = Path(tmp) / "field_floor.csv"
-                info = prepare_floor_log(a.floor, floor_file, a.time_col, a.floor_col)
-            try:
-                cands = candidates(a.seats, a.specs, bus=a.bus)
-            except Exception as e:  # noqa: BLE001 - a table's firmware build (CandidateError and its kin)
-                code = getattr(e, "exit_code", 1)
-                print(f"seat_bench: building the firmware of a table failed: {e}".splitlines()[0], file=sys.stderr)
-                return code if code in (1, 2) else 1
-            out = Path(a.out)
-            out.mkdir(parents=True, exist_ok=True)
-            if floor_file is not None:   # the resampled log kept beside the results
-                (out / "floors").mkdir(exist_ok=True)
-                kept = out / "floors" / "field_floor.csv"
-                shutil.move(str(floor_file), kept)
-                floor_file = kept
-            res = run_bench(cands, out, a.cls, str(floor_file) if floor_file else None,
-                            f"log:{Path(a.floor).name} ({info['fs_in_hz']:.6g} Hz -> 1 kHz)" if a.floor else None,
-                            config(a))
+        stage = Staging(Path(a.out))
+        floor_file = None
+        if a.floor:   # the resampled log kept beside the results
+            floor_file = stage.tmp / "floors" / "field_floor.csv"
+            floor_file.parent.mkdir()
+            info = prepare_floor_log(a.floor, floor_file, a.time_col, a.floor_col)
+        try:
+            cands = candidates(a.seats, a.specs, bus=a.bus)
+        except Exception as e:  # noqa: BLE001 - a table's firmware build (CandidateError and its kin)
+            code = getattr(e, "exit_code", 1)
+            print(f"seat_bench: building the firmware of a table failed: {e}".splitlines()[0], file=sys.stderr)
+            return code if code in (1, 2) else 1
+        res = run_bench(cands, stage.tmp, a.cls, str(floor_file) if floor_file else None,
+                        f"log:{Path(a.floor).name} ({info['fs_in_hz']:.6g} Hz -> 1 kHz)" if a.floor else None,
+                        config(a), scheduler=a.scheduler)
+        cls = None if a.floor else (a.cls or limits.default_class())
+        write_outputs(res, stage.tmp, cls)
+        stage.commit()
+        state["committed"] = True
     except BenchError as e:
         print(f"seat_bench: {e}", file=sys.stderr)
         return 2
-    cls = None if a.floor else (a.cls or limits.default_class())
-    written = write_outputs(res, a.out, cls)
+    finally:
+        if stage is not None:
+            stage.discard()
     print(f"seat_bench: {len(res.rows)} rows, {len(res.failures)} failed runs, {time.monotonic() - t0:.1f} s wall; "
-          f"{written['md']}")
+          f"{Path(a.out) / 'bench.md'}")
     return 1 if res.failures else 0
+
+
+def main(argv=None) -> int:
+    """``tools/seat_bench``; SIGINT, SIGTERM, SIGHUP stop it cleanly (:func:`seat_toolkit.experiment.sweep.
+    run_stoppable`'s handlers): the running plants killed, one line, exit 130/143/129, DIR as it was."""
+    from seat_toolkit.experiment.sweep import run_stoppable
+
+    return run_stoppable("seat_bench", _main, argv)
 
 
 if __name__ == "__main__":

@@ -9,27 +9,19 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import os
-import subprocess
-import tempfile
-import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from seat_toolkit.experiment import paths
-from seat_toolkit.experiment.spec import format_value
 from seat_toolkit.fcl import fuzzygen
 
-__all__ = ["Candidate", "candidates", "plant_argv", "run_plant", "PlantRunError", "FLOAT_MARK"]
+__all__ = ["Candidate", "candidates", "bench_run", "read_record", "run_plant", "hash_problem", "PlantRunError",
+           "FLOAT_MARK"]
 
 #: the controller column of a table that runs as floating point because its firmware is not built
 FLOAT_MARK = "float (firmware of this FCL not built)"
-
-
-#: serialises the SIL runs of a bench (``--bus``)
-_SIL_LOCK = threading.Lock()
 
 
 class PlantRunError(RuntimeError):
@@ -109,18 +101,25 @@ def candidates(seats=None, specs=None, plant: str | None = None, bus: str | None
     return out + [_fcl_candidate(s, f, plant, bus) for s in ("sas", "sas_qzss") if s in keep for f in fcls]
 
 
-def plant_argv(c: Candidate, floor: str, mass_kg: float, seed: int, duration_s: float | None, out: str,
-               profile: str = "calibrated") -> list:
-    """The ``roller_plant`` command line of one bench run (``--floor``; ``--controller`` for sas seats)."""
-    cmd = [c.plant, "--seat", c.seat, "--floor", floor, "--profile", profile,
-           "--driver-mass", format_value(float(mass_kg)), "--seed", str(int(seed))]
+def bench_run(c: Candidate, floor: str, mass_kg: float, seed: int, duration_s: float | None,
+              profile: str = "calibrated"):
+    """The sweep's :class:`~seat_toolkit.experiment.spec.Run` of one bench run: ``--floor``, ``--profile``,
+    ``--driver-mass``, ``--seed``, ``--duration`` (absent: the floor file's length), ``--controller`` for the sas
+    seats (``float`` with the FCL's ``--set fuzzy.*`` keys for :data:`FLOAT_MARK`), transport ``sil-lcm`` /
+    ``sil-vcan`` for a table over the SIL (which needs the duration: a floor file's length)."""
+    from seat_toolkit.experiment.spec import make_run
+
+    params = {"seat": c.seat, "floor": str(floor), "profile": profile, "driver_mass": float(mass_kg),
+              "seed": int(seed)}
+    if c.controller in ("lcm", "vcan"):
+        params["transport"] = f"sil-{c.controller}"
+        if duration_s is None:
+            duration_s = _file_duration_s(floor)
     if duration_s is not None:
-        cmd += ["--duration", format_value(float(duration_s))]
+        params["duration"] = float(duration_s)
     if c.controller != "passive":
-        cmd += ["--controller", "float" if c.controller == FLOAT_MARK else "firmware"]
-    for k, v in c.sets.items():
-        cmd += ["--set", f"{k}={format_value(v)}"]
-    return cmd + ["--out", out]
+        params["controller"] = "float" if c.controller == FLOAT_MARK else "firmware"
+    return make_run(params, dict(c.sets))
 
 
 def _file_duration_s(floor: str) -> float:
@@ -130,65 +129,65 @@ def _file_duration_s(floor: str) -> float:
     return (n - 1) / 1000.0
 
 
-def _sil_run(c: Candidate, floor: str, mass_kg: float, seed: int, duration_s: float | None, work: str,
-             profile: str) -> Path:
-    """The firmware over the SIL (``tools/sil --bus``, lockstep): the record ``plant.csv`` in `work`."""
-    from seat_toolkit.sil import cli as sil_cli
-
-    if duration_s is None:
-        duration_s = _file_duration_s(floor)
-    argv = ["--bus", c.controller, "--seat", c.seat, "--seed", str(int(seed)), "--profile", profile,
-            "--floor", floor, "--set", f"seat.mass_kg={format_value(float(mass_kg))}",
-            "--build", str(Path(c.plant).resolve().parent.parent), "--duration", format_value(float(duration_s)),
-            "--out", work]
-    with _SIL_LOCK:          # one SIL run at a time: each pins its plant, ECU and recorder to one CPU
-        rc = sil_cli.run(argv, quiet=True)
-    rec = Path(work) / "plant.csv"
-    if rc != 0 or not rec.exists():
-        res = Path(work) / "result.txt"
-        why = res.read_text().strip().splitlines()[0] if res.exists() and res.read_text().strip() else ""
-        raise PlantRunError(f"tools/sil {' '.join(argv)}: exit {rc}: {why}")
-    return rec
-
-
-def run_plant(c: Candidate, floor: str, mass_kg: float, seed: int, duration_s: float | None,
-              profile: str = "calibrated", timeout_s: float = 600.0) -> tuple:
-    """Run one bench run and read its record.
+def read_record(record) -> tuple:
+    """The bench's columns of a run's record (the plant's ``.npy`` or the SIL's ``plant.csv``) and its meta JSON.
 
     Returns
     -------
     (cols, meta) : (dict of ndarray, dict)
-        The record's columns (``t_s``, ``seat_acc_mps2``, ``cab_floor_acc_mps2``, ``seat_defl_m``) and its
-        meta JSON.
+        ``t_s`` (s), ``seat_acc_mps2``, ``cab_floor_acc_mps2`` (m/s^2), ``seat_defl_m`` (m) as float64 arrays;
+        the side file ``<record>.meta.json`` ({} without one).
+    """
+    rec = Path(record)
+    names = ("t_s", "seat_acc_mps2", "cab_floor_acc_mps2", "seat_defl_m")
+    if rec.suffix == ".csv":
+        from seat_toolkit import logs
+
+        whole = logs.read_plant_csv(rec, columns=list(names))
+        cols = {k: np.array(whole[k], dtype=np.float64) for k in names}
+    else:
+        arr = np.load(rec, allow_pickle=False)
+        cols = {k: np.array(arr[k], dtype=np.float64) for k in names if k in arr.dtype.names}
+    side = Path(str(rec) + ".meta.json")
+    meta = json.loads(side.read_text()) if side.exists() else {}
+    return cols, meta
+
+
+def _read_all(record) -> dict:
+    """``analyse`` of :func:`run_plant`: the record's columns and meta, in memory (one run, no journal)."""
+    cols, meta = read_record(record)
+    return {"_cols": cols, "_meta": meta}
+
+
+def hash_problem(c: Candidate, ran) -> str | None:
+    """Why a firmware run does not count (the firmware reports another spec hash than the table's), or None."""
+    if c.controller == "firmware" and ran is not None and c.spec_hash is not None and int(ran) != c.spec_hash:
+        return f"{c.plant}: the firmware reports spec hash {ran}, the table {c.spec} has {c.spec_hash}"
+    return None
+
+
+def run_plant(c: Candidate, floor: str, mass_kg: float, seed: int, duration_s: float | None,
+              profile: str = "calibrated") -> tuple:
+    """One bench run in this thread, on the sweep's runner (:func:`seat_toolkit.experiment.runner.execute`), and
+    its record (the bench itself batches its runs: :func:`seat_toolkit.seat_bench.bench.run_bench`).
+
+    Returns
+    -------
+    (cols, meta) : (dict of ndarray, dict)
+        As :func:`read_record`.
 
     Raises
     ------
     PlantRunError
-        The plant exited non-zero or wrote no record.
+        The plant exited non-zero or wrote no record, or the firmware ran another table.
     """
-    with tempfile.TemporaryDirectory(prefix="seat_bench.") as work:
-        if c.controller in ("lcm", "vcan"):
-            rec = _sil_run(c, floor, mass_kg, seed, duration_s, work, profile)
-        else:
-            rec = Path(work) / "plant.npy"
-            cmd = plant_argv(c, floor, mass_kg, seed, duration_s, str(rec), profile)
-            p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s,
-                               env={**os.environ, "LC_ALL": "C"}, check=False)
-            if p.returncode != 0 or not rec.exists():
-                last = (p.stderr.strip().splitlines() or ["(no stderr)"])[-1]
-                raise PlantRunError(f"{' '.join(cmd)}: exit {p.returncode}: {last}")
-        names = ("t_s", "seat_acc_mps2", "cab_floor_acc_mps2", "seat_defl_m")
-        if rec.suffix == ".csv":
-            from seat_toolkit import logs
+    from seat_toolkit.experiment import runner
 
-            whole = logs.read_plant_csv(rec, columns=list(names))
-            cols = {k: np.array(whole[k], dtype=np.float64) for k in names}
-        else:
-            arr = np.load(rec, allow_pickle=False)
-            cols = {k: np.array(arr[k], dtype=np.float64) for k in names if k in arr.dtype.names}
-        side = Path(str(rec) + ".meta.json")
-        meta = json.loads(side.read_text()) if side.exists() else {}
-    ran = (meta.get("controller_meta") or {}).get("spec_hash16") if isinstance(meta, dict) else None
-    if c.controller == "firmware" and ran is not None and c.spec_hash is not None and int(ran) != c.spec_hash:
-        raise PlantRunError(f"{c.plant}: the firmware reports spec hash {ran}, the table {c.spec} has {c.spec_hash}")
-    return cols, meta
+    run = bench_run(c, floor, mass_kg, seed, duration_s, profile)
+    row = runner.execute(run, run.run_id(), c.plant, analyse=_read_all)
+    if row.get("status") != "ok":
+        raise PlantRunError(f"{run.label()}: {row.get('error', '')}")
+    why = hash_problem(c, row.get("spec_hash16"))
+    if why:
+        raise PlantRunError(why)
+    return row["_cols"], row["_meta"]
