@@ -10,7 +10,9 @@ For other tools::
 
 Modules: :mod:`.floor_log` (a log as the plant's floor file, resampled to 1 kHz), :mod:`.signals` (SEAT, sine
 transmissibility, H1 and coherence), :mod:`.limits` (the acceptance-limit table), :mod:`.plant` (the seats ×
-tables, one plant run), :mod:`.bench` (:func:`run_bench`), :mod:`.report` (bench.csv/md, index.html).
+tables, one plant run as a sweep Run), :mod:`.bench` (:func:`run_bench`: the runs on the sweep's runner,
+``seat_toolkit.experiment.sweep.run_batch``), :mod:`.report` (bench.csv/md, index.html), :mod:`.staging` (the output
+folder changed only by a complete bench).
 """
 from seat_toolkit.seat_bench.bench import COLUMNS, BenchConfig, BenchResult, run_bench
 from seat_toolkit.seat_bench.floor_log import BenchError, prepare_floor_log

@@ -1,4 +1,6 @@
-"""The seats × rule tables of the bench and one plant run of one of them on a floor source.
+"""The seats × rule tables of the bench and the sweep :class:`~seat_toolkit.experiment.spec.Run` of one plant run
+of one of them on a floor source (:func:`bench_run`; the bench batches them on the sweep's runner), its record
+(:func:`read_record`) and one such run in this thread (:func:`run_plant`, the runner's ``execute``).
 
 A candidate with a fuzzy table runs that table's fixed-point firmware when one is built for it: the FCL the
 default build was made from (``firmware/config/seat_fuzzy.fcl``) on ``--controller firmware``, another FCL on
