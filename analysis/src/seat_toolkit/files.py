@@ -13,17 +13,20 @@ and the link kept).
 - :func:`write_set`: several files as one set: all or none (fuzzygen's tables and exports).
 - :func:`refusal`: why a target would be refused (for a check before any work), or None.
 - :func:`replace_folder`: a finished folder (written beside it) in place of an output folder.
+- :class:`StagedFolder`: an output folder the user owns, changed only when a job is complete: the outputs built
+  in a temporary folder beside it, then moved in file by file (the folder's other files kept).
 """
 from __future__ import annotations
 
 import contextlib
 import os
 import shutil
+import signal
 import tempfile
 from pathlib import Path
 
-__all__ = ["WriteFailed", "copy_atomic", "open_mode", "refusal", "replace_folder", "write_atomic", "write_set",
-           "write_target", "write_with"]
+__all__ = ["StagedFolder", "WriteFailed", "copy_atomic", "open_mode", "refusal", "replace_folder", "write_atomic",
+           "write_set", "write_target", "write_with"]
 
 _UMASK = os.umask(0o022)
 os.umask(_UMASK)
@@ -259,3 +262,73 @@ def replace_folder(stage, out, keep=()) -> None:
     os.rename(stage, out)
     if old:
         shutil.rmtree(old, ignore_errors=True)
+
+
+#: the stop signals, held while a :class:`StagedFolder` moves its outputs in (a move is not cut in half)
+_HELD = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+class StagedFolder:
+    """An output folder ``out`` changed only when a job is complete.
+
+    The job writes into ``tmp``, a new folder beside ``out`` (``.<out name>.<tag>.XXXXXXXX``; the missing parents
+    of ``out`` are made first).  :meth:`commit` then renames ``tmp`` to ``out`` when ``out`` does not exist, else
+    renames each file of ``tmp`` onto its name in ``out`` (regular files only: ``problem(out)``, checked again
+    here, names one in the way); the stop signals are held meanwhile.  :meth:`discard` removes what is left of
+    ``tmp`` and, unless committed, the parents this made: after a failure or a stop ``out`` is as it was.
+
+    Parameters
+    ----------
+    out : path-like
+        The output folder.
+    tag : str
+        Part of the temporary folder's name (the tool's).
+    problem : callable, optional
+        ``problem(out) -> str | None``: why the outputs cannot be moved into an existing ``out`` (one line).
+    """
+
+    def __init__(self, out, tag: str, problem=None):
+        self.out = Path(os.path.abspath(out))
+        self.problem = problem
+        self.made: list = []            # the parents of out this created, outermost first
+        for q in reversed([q for q in self.out.parents if not q.exists()]):
+            q.mkdir()
+            self.made.append(q)
+        self.tmp = Path(tempfile.mkdtemp(prefix=f".{self.out.name}.{tag}.", dir=self.out.parent))
+        self.committed = False
+
+    def commit(self) -> None:
+        """Move the outputs into ``out`` (the stop signals held meanwhile: one then arrives after it).
+
+        Raises
+        ------
+        OSError
+            ``problem(out)`` found an output name in the way (nothing moved).
+        """
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+        try:
+            if not os.path.lexists(self.out):
+                os.chmod(self.tmp, 0o777 & ~_UMASK)       # the mode mkdir gives (mkdtemp's is 0700)
+                os.rename(self.tmp, self.out)
+            else:
+                why = self.problem(self.out) if self.problem else None
+                if why:
+                    raise OSError(why)
+                for src in sorted(p for p in self.tmp.rglob("*") if p.is_file()):
+                    dst = self.out / src.relative_to(self.tmp)
+                    dst.parent.mkdir(exist_ok=True)
+                    os.replace(src, dst)
+            self.committed = True
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+    def discard(self) -> None:
+        """Remove the temporary folder (what is left of it) and, unless committed, the parents this made."""
+        shutil.rmtree(self.tmp, ignore_errors=True)
+        if self.committed:
+            return
+        for q in reversed(self.made):
+            try:
+                q.rmdir()
+            except OSError:
+                break
