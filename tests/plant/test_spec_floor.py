@@ -40,3 +40,16 @@ def test_floor_passed_to_the_sil_transport():
     (r,) = _runs({"seat": "sas_qzss", "transport": "sil-lcm", "floor": "iso7096:EM5", "duration": 2})
     args = sil_args(r, "out", "build/dev/bin/roller_plant", 60)
     assert args[args.index("--floor") + 1] == "iso7096:EM5"
+
+
+def test_driver_mass_and_set_table_reach_the_sil_plant():
+    """A SIL run's driver mass and `set` table (the seat bench's SIL runs, made by make_run; a sweep spec refuses
+    both with a SIL transport) reach the plant as its --set keys: tools/sil has no --driver-mass."""
+    from seat_toolkit.experiment.spec import make_run
+
+    r = make_run({"seat": "sas", "transport": "sil-lcm", "driver_mass": 72.5, "duration": 2},
+                 {"seat.c_s_Nspm": 900.0})
+    args = sil_args(r, "out", "build/dev/bin/roller_plant", 60)
+    sets = [args[i + 1] for i, a in enumerate(args) if a == "--set"]
+    assert "seat.mass_kg=72.5" in sets
+    assert any(s.startswith("seat.c_s_Nspm=900") for s in sets)
