@@ -9,6 +9,7 @@ import hashlib
 import os
 import shutil
 import tempfile
+import time
 from pathlib import Path
 
 import pytest
@@ -62,3 +63,21 @@ def process_alive(pid: int) -> bool:
 def alive():
     """:func:`process_alive`, for the signal tests ("no plant left running")."""
     return process_alive
+
+
+def signal_once_started(proc, pids: Path, sig, wait_s: float) -> tuple:
+    """Send `sig` to `proc` once a stand-in plant has written its pid to `pids` (never after a fixed sleep:
+    the wait ends as soon as the file has a pid; `wait_s` is an upper bound only); returns ``(stdout, stderr)``
+    of the stopped process."""
+    t_end = time.monotonic() + wait_s
+    while not (pids.exists() and pids.read_text().strip()):
+        assert proc.poll() is None and time.monotonic() < t_end, proc.communicate()
+        time.sleep(0.05)
+    proc.send_signal(sig)
+    return proc.communicate(timeout=wait_s)
+
+
+@pytest.fixture
+def signal_started():
+    """:func:`signal_once_started`, for the signal tests."""
+    return signal_once_started

@@ -38,7 +38,7 @@ def _optimize(d: Path, plant: Path) -> list:
 
 @pytest.mark.parametrize("tool", [_sensitivity, _optimize], ids=["run_sensitivity", "optimize"])
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=lambda s: s.name)
-def test_signal_stops_cleanly(tmp_path, tool, sig, alive):
+def test_signal_stops_cleanly(tmp_path, tool, sig, alive, signal_started):
     plant = tmp_path / "plant"
     plant.write_text(STAND_IN)
     os.chmod(plant, 0o755)
@@ -47,12 +47,7 @@ def test_signal_stops_cleanly(tmp_path, tool, sig, alive):
     proc = subprocess.Popen(tool(tmp_path, plant), env=env, cwd=TOP, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     pids = tmp_path / "pids"
-    t_end = time.monotonic() + WAIT_S
-    while not (pids.exists() and pids.read_text().strip()):
-        assert proc.poll() is None and time.monotonic() < t_end, proc.communicate()
-        time.sleep(0.05)
-    proc.send_signal(sig)
-    out, err = proc.communicate(timeout=WAIT_S)
+    out, err = signal_started(proc, pids, sig, WAIT_S)
     assert proc.returncode == 128 + sig, (proc.returncode, out, err)
     assert "Traceback" not in err, err
     assert f"stopped by {sig.name}" in err.splitlines()[-1], err

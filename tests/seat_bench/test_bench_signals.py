@@ -37,7 +37,7 @@ def _earlier_bench(d: Path) -> None:
 
 @pytest.mark.parametrize("earlier", [False, True], ids=["new_dir", "earlier_bench"])
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP], ids=lambda s: s.name)
-def test_signal_leaves_the_folder_as_it_was(tmp_path, sig, earlier, alive, snapshot):
+def test_signal_leaves_the_folder_as_it_was(tmp_path, sig, earlier, alive, snapshot, signal_started):
     plant = tmp_path / "plant"
     plant.write_text(STAND_IN)
     os.chmod(plant, 0o755)
@@ -53,12 +53,7 @@ def test_signal_leaves_the_folder_as_it_was(tmp_path, sig, earlier, alive, snaps
     proc = subprocess.Popen([sys.executable, "-m", "seat_toolkit.seat_bench.cli", "--quick", "--seats", "ps",
                              "--class", "EM6", "--workers", "2", "-o", str(out)], env=env, cwd=TOP,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    t_end = time.monotonic() + WAIT_S
-    while not (pids.exists() and pids.read_text().strip()):
-        assert proc.poll() is None and time.monotonic() < t_end, proc.communicate()
-        time.sleep(0.05)
-    proc.send_signal(sig)
-    _, err = proc.communicate(timeout=WAIT_S)
+    _, err = signal_started(proc, pids, sig, WAIT_S)
     assert proc.returncode == 128 + sig, (proc.returncode, err)
     assert err == f"seat_bench: interrupted by {sig.name}; nothing written\n", err
     started = [int(p) for p in pids.read_text().split()]
