@@ -83,7 +83,7 @@ CASES = [
     ("huge-sample", lambda d: ["summary", _plant(d, edit=_line(5, lambda l: l.replace(l.split(",")[1], "1e308", 1)))],
      r"p\.csv:6: column seat_acc_mps2 is 1e\+308 m/s\^2 \(allowed: \|a\| <= 100000 m/s\^2\)"),
     ("lcm-zeroed-first-sync", lambda d: ["summary", _lcm_zeroed(d, 0)], r"z\.lcmlog: binary data that is neither"),
-    ("lcm-zeroed-sync", lambda d: ["summary", _lcm_zeroed(d, 1)], r"z\.lcmlog: corrupt LCM eventlog: liblcm: "),
+    ("lcm-zeroed-sync", lambda d: ["summary", _lcm_zeroed(d, 1)], r"z\.lcmlog: corrupt LCM eventlog: no sync word 0xEDA1DA01 at byte \d+ \(after 1 whole events\)"),
     ("two-rows-check", lambda d: ["check", _plant(d, n=2), "--max-aw", "1"], r"p\.csv: record is 0\.002 s long \(2 samples at 1000 Hz\); at least 1 s"),
     ("meta-rate-mismatch", lambda d: ["summary", _with_meta(d, _plant(d, fs=500.0), '{"sample_rate_hz": 1000}')],
      r"p\.csv: sample rate 500 Hz from the time column, but the meta file says sample_rate_hz = 1000"),

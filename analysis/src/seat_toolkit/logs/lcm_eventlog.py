@@ -1,11 +1,23 @@
-"""LCM eventlogs (``lcm.EventLog``): every event decoded by its type fingerprint with the project's generated
-types (imported on first use), and the plant-state channel as plant columns, streamed and validated."""
+"""LCM eventlogs: every event decoded by its type fingerprint with the project's generated types (imported on
+first use), and the plant-state channel as plant columns, streamed and validated.
+
+The events are framed here (:func:`iter_frames`), not by ``lcm.EventLog``: liblcm's reader says that a log is
+corrupt only by printing to the process's stderr and stopping, so telling a corrupt log from its end meant
+redirecting file descriptor 2 of the whole process around every event -- which, with other threads running (the
+sweep's pool, the progress bar), swallowed their output and made the SIL's bus-log check count a complete log as
+incomplete (2 of 3 runs of ``./tools/experiment``'s paper point on the 2-CPU machine).  The format is LCM's
+eventlog (lcm-proj.github.io, "Log file format"): per event a 28-byte big-endian header -- sync word 0xEDA1DA01,
+int64 event number, int64 timestamp (µs), int32 channel length, int32 data length -- then the channel name and
+the data.  ``tests/analysis/test_bus_log_counts.py`` checks the framing against logs liblcm wrote.
+"""
 from __future__ import annotations
 
 import functools
-import os
+import mmap
+import struct
 from collections import defaultdict
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -13,8 +25,8 @@ from seat_toolkit.logs.record import PlantLog
 from seat_toolkit.logs.validate import (DT_REL_TOL, LogError, TooFew, median_uniform_step_s, open_check,
                                         validate_stream)
 
-__all__ = ["LcmLog", "LCM_SYNC", "LCM_PYTHON_DIR", "PLANT_STATE_CHANNEL", "load_lcm_types", "iter_lcm_events",
-           "read_lcm_log", "iter_lcm_plant_state", "plant_columns_from_lcm", "quiet_events", "LcmSaid"]
+__all__ = ["LcmLog", "LcmEvent", "LCM_SYNC", "LCM_PYTHON_DIR", "PLANT_STATE_CHANNEL", "load_lcm_types",
+           "iter_frames", "iter_lcm_events", "read_lcm_log", "iter_lcm_plant_state", "plant_columns_from_lcm"]
 
 #: The first bytes of an LCM eventlog (the sync word of its first event).
 LCM_SYNC = b"\xed\xa1\xda\x01"
@@ -23,6 +35,70 @@ LCM_SYNC = b"\xed\xa1\xda\x01"
 LCM_PYTHON_DIR = Path(__file__).resolve().parent.parent / "_protocol" / "generated" / "lcm" / "python"
 #: Channel on which the plant publishes ``seat_lcm.plant_state`` (firmware/protocol/seat_plant.lcm).
 PLANT_STATE_CHANNEL = "SEAT_PLANT_STATE"
+#: An event's header: sync word, event number, timestamp in µs, channel length, data length (big-endian).
+_HEADER = struct.Struct(">Iqqii")
+_SYNC_WORD = 0xEDA1DA01
+#: LCM's longest channel name, bytes (LCM_MAX_CHANNEL_NAME_LENGTH)
+_MAX_CHANNEL = 63
+
+
+class LcmEvent(NamedTuple):
+    """One event of an LCM eventlog: ``eventnum``, ``timestamp`` (µs, the recorder's clock), ``channel``,
+    ``data`` (the encoded message)."""
+
+    eventnum: int
+    timestamp: int
+    channel: str
+    data: bytes
+
+
+def iter_frames(path, strict: bool = True):
+    """The events of an LCM eventlog, in file order (the file memory-mapped: bounded memory).
+
+    Parameters
+    ----------
+    path : path-like
+        The eventlog.
+    strict : bool
+        A bad sync word, an impossible length or a torn tail raises :class:`LogError` (naming the byte and the
+        event before it); with ``strict=False`` the events end there silently (a recording cut short).
+
+    Yields
+    ------
+    LcmEvent
+    """
+    p = Path(path)
+    with open(p, "rb") as fh:
+        size = p.stat().st_size
+        if size == 0:
+            return
+        with mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as mm:
+            off, n, hsize = 0, 0, _HEADER.size
+            while off < size:
+                problem = None
+                if off + hsize > size:
+                    problem = "torn"
+                else:
+                    sync, num, utime, clen, dlen = _HEADER.unpack_from(mm, off)
+                    if sync != _SYNC_WORD:
+                        problem = f"no sync word 0xEDA1DA01 at byte {off}"
+                    elif not (0 < clen <= _MAX_CHANNEL) or dlen < 0:
+                        problem = f"impossible channel/data length {clen}/{dlen} at byte {off}"
+                    elif off + hsize + clen + dlen > size:
+                        problem = "torn"
+                if problem is not None:
+                    if not strict:
+                        return
+                    if problem == "torn":
+                        raise LogError(p, f"truncated or corrupt LCM eventlog: {size - off} bytes after event {n - 1} "
+                                          f"(byte {off}) are not a whole event")
+                    raise LogError(p, f"corrupt LCM eventlog: {problem} (after {n} whole events)")
+                c0 = off + hsize
+                channel = mm[c0:c0 + clen].decode("utf-8", "replace")
+                data = mm[c0 + clen:c0 + clen + dlen]
+                yield LcmEvent(num, utime, channel, data)
+                n += 1
+                off = c0 + clen + dlen
 
 
 class LcmLog(dict):
@@ -96,80 +172,30 @@ def iter_lcm_events(path, types=None, channels=None):
     Raises
     ------
     LogError
-        Not an eventlog, undecodable event, no events, truncated tail (``lcm.EventLog`` stops silently at a
-        torn last event; the byte count catches it).
+        Not an eventlog, undecodable event, no events, a corrupt event or a torn tail (:func:`iter_frames`).
     """
-    import lcm
-
     p = open_check(path)
     with open(p, "rb") as fh:
         head = fh.read(4)
     if head != LCM_SYNC:
         raise LogError(p, "not an LCM eventlog (no 0xEDA1DA01 sync word at the start)")
     by_fp = {c._get_packed_fingerprint(): c for c in load_lcm_types(types)}
-    try:
-        log = lcm.EventLog(str(p), "r")
-    except (OSError, ValueError) as e:
-        raise LogError(p, f"cannot open LCM eventlog: {e}") from None
     n = 0
-    consumed = 0             # bytes of whole events read
-    try:
-        for ev in quiet_events(log):
-            n += 1
-            consumed += 28 + len(ev.channel.encode()) + len(ev.data)
-            if channels is not None and ev.channel not in channels:
-                continue
-            cls = by_fp.get(bytes(ev.data[:8]))
-            if cls is None:
-                yield ev.channel, None, ev.timestamp, None
-                continue
-            try:
-                msg = cls.decode(ev.data)
-            except Exception as e:  # noqa: BLE001 - lcm raises ValueError/struct.error on truncated data
-                raise LogError(p, f"event {ev.eventnum} on {ev.channel}: cannot decode as {cls.__name__}: {e}")
-            yield ev.channel, cls.__name__, ev.timestamp, msg
-    except LcmSaid as e:
-        raise LogError(p, f"corrupt LCM eventlog: liblcm: {e} (reading event {n}, {consumed} bytes of whole "
-                          f"events before it)") from None
-    finally:
-        log.close()
+    for ev in iter_frames(p):
+        n += 1
+        if channels is not None and ev.channel not in channels:
+            continue
+        cls = by_fp.get(bytes(ev.data[:8]))
+        if cls is None:
+            yield ev.channel, None, ev.timestamp, None
+            continue
+        try:
+            msg = cls.decode(ev.data)
+        except Exception as e:  # noqa: BLE001 - lcm raises ValueError/struct.error on truncated data
+            raise LogError(p, f"event {ev.eventnum} on {ev.channel}: cannot decode as {cls.__name__}: {e}")
+        yield ev.channel, cls.__name__, ev.timestamp, msg
     if n == 0:
         raise LogError(p, "LCM eventlog has no events")
-    size = p.stat().st_size
-    if consumed != size:
-        raise LogError(p, f"truncated or corrupt LCM eventlog: {size - consumed} bytes after event {n - 1} "
-                          f"(byte {consumed}) are not a whole event")
-
-
-class LcmSaid(Exception):
-    """liblcm wrote a complaint to the C stderr (it then stops reading)."""
-
-
-def quiet_events(log):
-    """The events of an ``lcm.EventLog``, with liblcm's C-level stderr (e.g. "Invalid header after log
-    data" for a zeroed sync word) captured per event and raised as :class:`LcmSaid` instead of printed."""
-    import sys
-    import tempfile
-
-    it = iter(log)
-    saved = os.dup(2)
-    try:
-        with tempfile.TemporaryFile() as tmp:
-            while True:
-                sys.stderr.flush()
-                os.dup2(tmp.fileno(), 2)
-                try:
-                    ev = next(it, None)
-                finally:
-                    os.dup2(saved, 2)
-                if os.fstat(tmp.fileno()).st_size:
-                    tmp.seek(0)
-                    raise LcmSaid(" ".join(tmp.read(4096).decode("utf-8", "replace").split()))
-                if ev is None:
-                    return
-                yield ev
-    finally:
-        os.close(saved)
 
 
 def read_lcm_log(path, types=None) -> LcmLog:

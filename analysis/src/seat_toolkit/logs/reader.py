@@ -294,8 +294,8 @@ def bus_log_channel_counts(path, dbc=None) -> dict:
     Parameters
     ----------
     path : path-like
-        An LCM eventlog (counted by channel name; read with ``lcm.EventLog``, up to the first torn or corrupt
-        event) or a candump ``-L`` log (counted by the frame's message name in the DBC, :func:`load_dbc`;
+        An LCM eventlog (counted by channel name, up to the first torn or corrupt event:
+        :func:`seat_toolkit.logs.lcm_eventlog.iter_frames`) or a candump ``-L`` log (counted by the frame's message name in the DBC, :func:`load_dbc`;
         an identifier the DBC does not know by its hex value; up to the first line that is not a frame).
     dbc : path-like or cantools Database, optional
         For candump logs (see :func:`load_dbc`).
@@ -307,16 +307,8 @@ def bus_log_channel_counts(path, dbc=None) -> dict:
     with open(p, "rb") as fh:
         head = fh.read(4)
     if head == LCM_SYNC:
-        import lcm
-
-        log = lcm.EventLog(str(p), "r")
-        try:
-            for ev in lcm_eventlog.quiet_events(log):
-                counts[ev.channel] += 1
-        except lcm_eventlog.LcmSaid:
-            pass
-        finally:
-            log.close()
+        for ev in lcm_eventlog.iter_frames(p, strict=False):
+            counts[ev.channel] += 1
         return dict(counts)
     import can
 
