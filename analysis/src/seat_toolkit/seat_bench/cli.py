@@ -36,16 +36,12 @@ OUTPUT_NAMES = OUTPUTS + ("floors/broadband_0.5-20Hz.csv", "floors/field_floor.c
 
 def outputs_problem(out_dir) -> str | None:
     """One line naming an output of :data:`OUTPUT_NAMES` in ``out_dir`` that the bench would not replace
-    (:func:`seat_toolkit.files.refusal`; ``floors`` not a folder), or None."""
+    (:func:`seat_toolkit.experiment.cli_options.files_problem`; ``floors`` not a folder), or None."""
     out = Path(out_dir)
     floors = out / "floors"
     if floors.is_symlink() or (floors.exists() and not floors.is_dir()):
         return f"-o {out}: floors is not a folder (the bench neither replaces nor follows it)"
-    for name in OUTPUT_NAMES:
-        why = files.refusal(out / name)
-        if why:
-            return f"-o {out}: {name} {why}"
-    return None
+    return cli_options.files_problem(OUTPUT_NAMES)(out)
 
 
 def parser() -> Parser:
