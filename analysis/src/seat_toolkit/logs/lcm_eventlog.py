@@ -37,7 +37,7 @@ LCM_PYTHON_DIR = Path(__file__).resolve().parent.parent / "_protocol" / "generat
 PLANT_STATE_CHANNEL = "SEAT_PLANT_STATE"
 #: An event's header: sync word, event number, timestamp in µs, channel length, data length (big-endian).
 _HEADER = struct.Struct(">Iqqii")
-_SYNC_WORD = 0xEDA1DA01
+_SYNC_WORD = int.from_bytes(LCM_SYNC, "big")
 #: LCM's longest channel name, bytes (LCM_MAX_CHANNEL_NAME_LENGTH)
 _MAX_CHANNEL = 63
 

@@ -209,10 +209,10 @@ def _damping_grid(cands: list, cfg: BenchConfig) -> tuple:
     return mass, pp, grid, [_sine_job(c, f, mass, cfg, pp) for c in cands for f in grid]
 
 
-def _damping(runs: _Runs, cands: list, cfg: BenchConfig, res: BenchResult, done: list) -> None:
-    """The stepped-sine sweep with the inert mass (`done`: the figures of :func:`_damping_grid`'s jobs), its
-    refinement about the peak, one row per candidate."""
-    mass, pp, grid, _ = _damping_grid([], cfg)
+def _damping(runs: _Runs, cands: list, cfg: BenchConfig, res: BenchResult, plan: tuple, done: list) -> None:
+    """The stepped-sine sweep with the inert mass (`plan`: :func:`_damping_grid`; `done`: the figures of its
+    jobs), its refinement about the peak, one row per candidate."""
+    mass, pp, grid, _ = plan
     lo, hi, step = cfg.sweep_hz
     per = {c.key: [r for r in done[i * len(grid):(i + 1) * len(grid)] if r is not None] for i, c in enumerate(cands)}
     fine = []
@@ -328,7 +328,8 @@ def run_bench(cands: list, out_dir, cls: str | None = None, floor_file: str | No
     else:
         src, label, seeds, dur = str(floor_file), floor_label or f"log:{Path(floor_file).name}", (1,), None
     seat = _seat_jobs(cands, src, seeds, dur, cfg)
-    *_, sines = _damping_grid(cands, cfg)
+    plan = _damping_grid(cands, cfg)
+    sines = plan[3]
     broad = _broadband_jobs(cands, cfg, floors_dir, res)
     with tempfile.TemporaryDirectory(prefix="seat_bench_journal.") as tmp, \
             client_or_local(client, scheduler, workers) as cl:
@@ -339,7 +340,7 @@ def run_bench(cands: list, out_dir, cls: str | None = None, floor_file: str | No
         res.inputs["seat"] = {"label": label, "class": cls, "masses_kg": [limits.mass_kg("light"),
                                                                            limits.mass_kg("heavy")],
                               "seeds": list(seeds)}
-        _damping(runs, cands, cfg, res, done[len(seat):len(seat) + len(sines)])
+        _damping(runs, cands, cfg, res, plan, done[len(seat):len(seat) + len(sines)])
         _broadband(cands, res, done[len(seat) + len(sines):])
     res.failures = runs.failures
     return res
