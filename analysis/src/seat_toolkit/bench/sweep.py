@@ -12,6 +12,10 @@ tools/sweep and through the optimiser's evaluation, side by side in one run on t
       sweep loads, timed from the call to its return inside that process (`after its imports`): the sweep
       without its fixed start-up cost, measured in one run (the marginal, a difference of two end-to-end
       sweeps, carries the start-up's own spread of +-0.3 s CPU and is printed beside it);
+  (b'') `tools/sweep fig10_mass.toml` end to end as (b) but with the run's metrics replaced by a function that
+      returns zeros at no cost (`metrics free`): the bound of (b) with the metrics of the analysis package
+      infinitely fast -- interpreter start, the sweep's own imports, pyarrow for results.parquet, the runner,
+      journal and tables; its table is not a result and is not compared;
   (c) the optimiser's evaluation: one generation of a small GA spec (16 candidates x 2 scenarios of 60 s,
       the pymoo initial population of `tools/optimize`) through its evaluation batch (`run_batch` on an open
       local pool, as in every generation), against the same plant commands bare.
@@ -69,8 +73,9 @@ seat = ["ps", "sas", "ps_qzss", "sas_qzss"]
 driver_mass = { start = 60, stop = 100, step = 5 }
 seed = [1, 2, 3]
 """
-CASES = ("bare_sweep", "sweep", "bare_sweep3", "sweep3", "sweep3_warm", "bare_ga", "ga_eval")
+CASES = ("bare_sweep", "sweep", "sweep_free", "bare_sweep3", "sweep3", "sweep3_warm", "bare_ga", "ga_eval")
 NAMES = {"bare_sweep": f"bare plant, {SWEEP_SPEC.name} commands", "sweep": "tools/sweep end to end",
+         "sweep_free": "tools/sweep end to end, metrics free (bound)",
          "bare_sweep3": "bare plant, the same on seeds 1-3", "sweep3": "tools/sweep end to end, seeds 1-3",
          "sweep3_warm": "tools/sweep main() after its imports, seeds 1-3",
          "bare_ga": "bare plant, GA generation commands", "ga_eval": "optimiser evaluation (run_batch)"}
@@ -166,6 +171,35 @@ print(json.dumps({"rc": rc, "wall": time.perf_counter() - t0, "cpu": cpu() - c0}
 """
 
 
+#: tools/sweep (``python -m seat_toolkit.experiment.sweep``) with the run's metrics at no cost: every metric 0.0
+#: (the end-stop figures still come from the plant's meta data) and their imports not prefetched; the bound of
+#: the end-to-end case.
+FREE_METRICS_SWEEP = r"""
+import sys
+from seat_toolkit.analysis import metrics
+metrics.metrics_from_csv = lambda path, skip_s=0.0: dict.fromkeys(
+    [k for k in metrics.METRICS if not k.startswith("end_stop_")], 0.0)
+from seat_toolkit.experiment import sweep
+prefetch = sweep.prefetch_imports
+sweep.prefetch_imports = lambda metrics=True: prefetch(metrics=False)   # nor their imports (scipy.signal)
+sys.exit(sweep.main(sys.argv[1:]))
+"""
+
+
+def free_metrics_sweep(b: Bench, tag, spec_path) -> tuple:
+    """FREE_METRICS_SWEEP end to end into a fresh folder (a fresh interpreter, as tools/sweep); (wall s, CPU s)."""
+    out = b.scratch / f"free-{tag}"
+    cmd = [sys.executable, "-c", FREE_METRICS_SWEEP, str(spec_path), "--workers", str(b.workers), "--plant",
+           b.plant, "-o", str(out), "--no-progress"]
+    c0, t0 = own_cpu_s(), time.perf_counter()
+    p = subprocess.run(cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True)
+    wall, cpu = time.perf_counter() - t0, own_cpu_s() - c0
+    if p.returncode != 0:
+        sys.exit(f"bench sweep: the metrics-free sweep failed (exit {p.returncode}): {p.stderr}")
+    shutil.rmtree(out)
+    return wall, cpu
+
+
 def warm_sweep(b: Bench, tag, spec_path) -> tuple:
     """tools/sweep's main() after the imports (WARM_SWEEP) into a fresh folder; (wall s, CPU s)."""
     out = b.scratch / f"warm-{tag}"
@@ -228,6 +262,8 @@ def one_case(b: Bench, w: dict, client, case: str, k: int, tables: set) -> tuple
         wall, cpu, tab = tool_sweep(b, k, SWEEP_SPEC)
         tables.add(tab)
         return wall, cpu
+    if case == "sweep_free":
+        return free_metrics_sweep(b, k, SWEEP_SPEC)
     if case == "bare_sweep3":
         return bare(b, w["sweep3_runs"], f"t{k}")
     if case == "sweep3":
@@ -251,7 +287,8 @@ def measure(b: Bench, w: dict, repeats: int) -> tuple:
         cluster_start_s = time.perf_counter() - t0
         ga_eval(b, client, w["items"][:b.workers], "warm")  # workers import the toolkit once (as after a generation)
         for k in range(repeats):
-            order = [("bare_sweep", "sweep"), ("bare_sweep3", "sweep3", "sweep3_warm"), ("bare_ga", "ga_eval")]
+            order = [("bare_sweep", "sweep", "sweep_free"), ("bare_sweep3", "sweep3", "sweep3_warm"),
+                     ("bare_ga", "ga_eval")]
             if k % 2:
                 order = [tuple(reversed(o)) for o in order]
             for pair in order:
@@ -273,6 +310,7 @@ def figures(meas: dict, w: dict) -> dict:
         return statistics.median([y - x for x, y in zip(meas[case_a][m], meas[case_b][m])])
 
     eff = {"sweep": {m: med["bare_sweep"][m] / med["sweep"][m] for m in ("wall", "cpu")},
+           "sweep_free": {m: med["bare_sweep"][m] / med["sweep_free"][m] for m in ("wall", "cpu")},
            "sweep_108": {m: med["bare_sweep3"][m] / med["sweep3"][m] for m in ("wall", "cpu")},
            # the extra runs of the 108-run sweep over the 36-run one (the fixed start-up cost cancels)
            "sweep_marginal": {m: diff("bare_sweep", "bare_sweep3", m) / diff("sweep", "sweep3", m)
@@ -296,7 +334,8 @@ def print_table(b: Bench, w: dict, meas: dict, f: dict, repeats: int, extra: dic
           f"plant {b.plant}")
     print(f"{'case':44} {'runs':>5} {'wall s':>8} {'cpu s':>8}   (medians; every repeat: wall s)")
     for k in meas:
-        n = {"bare_sweep": n36, "sweep": n36, "bare_sweep3": n108, "sweep3": n108, "sweep3_warm": n108}.get(k, nga)
+        n = {"bare_sweep": n36, "sweep": n36, "sweep_free": n36, "bare_sweep3": n108, "sweep3": n108,
+             "sweep3_warm": n108}.get(k, nga)
         print(f"{NAMES[k]:44} {n:5d} {med[k]['wall']:8.3f} {med[k]['cpu']:8.3f}   "
               + " ".join(f"{x:.2f}" for x in meas[k]["wall"]))
     print(f"local pool start ({b.workers} workers, once for the GA evaluation): {extra['cluster_start_s']:.3f} s")
@@ -305,6 +344,7 @@ def print_table(b: Bench, w: dict, meas: dict, f: dict, repeats: int, extra: dic
     print(f"tools/sweep tables identical across repeats: {extra['identical']}  "
           "(distributed: imported only with --scheduler)")
     for k, what in (("sweep", f"tools/sweep {SWEEP_SPEC.name} ({n36} runs, end to end)"),
+                    ("sweep_free", f"tools/sweep {SWEEP_SPEC.name} ({n36} runs, end to end), metrics free: the bound"),
                     ("sweep_108", f"tools/sweep seeds 1-3 ({n108} runs, end to end)"),
                     ("sweep_marginal", f"tools/sweep marginal ({n108 - n36} runs, start-up cancels)"),
                     ("sweep_warm", f"tools/sweep seeds 1-3 ({n108} runs) after its imports"),
@@ -312,6 +352,11 @@ def print_table(b: Bench, w: dict, meas: dict, f: dict, repeats: int, extra: dic
         e = eff[k]
         print(f"efficiency {what}: wall {e['wall']:.2f}, cpu {e['cpu']:.2f}  (goal >= 0.80 -> "
               f"{'met' if e['cpu'] >= 0.80 else 'NOT met'} in CPU)")
+    free = eff["sweep_free"]["cpu"]
+    print(f"bound of the end-to-end {n36}-run goal: with metrics that cost nothing tools/sweep reaches {free:.2f} CPU "
+          f"-> the goal >= 0.80 end to end is {'within' if free >= 0.80 else 'out of'} reach of any metrics "
+          f"implementation in the sweep (the rest is start-up, runner, journal and tables: "
+          f"{med['sweep_free']['cpu'] - med['bare_sweep']['cpu']:.2f} s CPU over the bare plant)")
     print(f"per run (start-up cancelled): bare plant {f['bare_run']['cpu'] * 1e3:.1f} ms CPU, tools/sweep "
           f"{f['tool_run']['cpu'] * 1e3:.1f} ms CPU; GA batch: bare {f['ga_run_cpu']['bare_ga'] * 1e3:.1f} ms, "
           f"optimiser evaluation {f['ga_run_cpu']['ga_eval'] * 1e3:.1f} ms CPU")

@@ -234,12 +234,30 @@ def columns_of(rows: list) -> list:
     return cols
 
 
+def parquet_types(rows: list, cols: list) -> dict:
+    """The Arrow type of each column of the results table: int64 if all its values are ints, float64 if they
+    are numbers with at least one float, null if all are None, else string (of ``str(value)``, as in the CSV)."""
+    import pyarrow as pa
+
+    types = {}
+    for c in cols:
+        kinds = {type(v) for r in rows if (v := r.get(c)) is not None}
+        types[c] = (pa.null() if not kinds else pa.int64() if kinds == {int}
+                    else pa.float64() if kinds <= {int, float} else pa.string())
+    return types
+
+
 def write_table(rows: list, out_dir: Path) -> tuple:
     """Write ``results.csv`` and ``results.parquet`` atomically (a temporary file of this process + rename);
-    return the paths."""
+    return the paths.
+
+    The Parquet table is the CSV read back by pyarrow's CSV reader with the types of :func:`parquet_types`
+    (an empty cell is null; a float's text is its shortest round-trip repr, so it reads back bit for bit): one
+    table in two encodings, and no conversion of Python objects, whose first use makes pyarrow import pandas
+    (0.2-0.4 s CPU, more than the plant's CPU of a dozen runs; RESULTS.md 2.1)."""
     import csv
 
-    import pyarrow as pa
+    import pyarrow.csv as pa_csv
     import pyarrow.parquet as pq
 
     cols = columns_of(rows)
@@ -253,33 +271,27 @@ def write_table(rows: list, out_dir: Path) -> tuple:
                 w.writerow({c: ("" if r.get(c) is None else r.get(c)) for c in cols})
 
     files.write_with(csv_path, w_csv, mode=None)
-    table = {}
-    for c in cols:
-        vals = [r.get(c) for r in rows]
-        kinds = {type(v) for v in vals if v is not None}
-        if kinds <= {int, float} and kinds:
-            vals = [None if v is None else float(v) for v in vals] if float in kinds else vals
-        elif kinds - {str}:
-            vals = [None if v is None else str(v) for v in vals]
-        table[c] = vals
-    files.write_with(pq_path, lambda tmp: pq.write_table(pa.table(table), tmp), mode=None)
+    convert = pa_csv.ConvertOptions(column_types=parquet_types(rows, cols), null_values=[""],
+                                    strings_can_be_null=True, quoted_strings_can_be_null=True)
+    table = pa_csv.read_csv(csv_path, parse_options=pa_csv.ParseOptions(newlines_in_values=True),
+                            convert_options=convert)
+    files.write_with(pq_path, lambda tmp: pq.write_table(table, tmp), mode=None)
     return csv_path, pq_path
 
 
 def prefetch_imports(metrics: bool = True) -> threading.Thread:
     """Import, in a background thread, what the first finished run and the results table need (SciPy's
     signal package for the metrics, unless `metrics` is False because the runs' metrics are computed on a
-    Dask cluster's workers; pyarrow, and pandas, which pyarrow loads on its first conversion):
-    about a CPU second that then overlaps the first simulations instead of stalling a worker thread after
+    Dask cluster's workers; pyarrow's CSV and Parquet modules for the table):
+    most of a CPU second that then overlaps the first simulations instead of stalling a worker thread after
     them. Start it once the runs are submitted (no other thread of this process is importing then)."""
     def work():
         try:
-            import pyarrow as pa
+            import pyarrow.csv  # noqa: F401
+            import pyarrow.parquet  # noqa: F401
 
             if metrics:
                 from seat_toolkit.analysis import summary  # noqa: F401  (scipy.signal)
-
-            pa.array([0.0])
         except Exception:  # noqa: BLE001 - only a head start; the real imports report any error
             pass
 
