@@ -51,3 +51,29 @@ def test_floor_takes_no_speed(tmp_path):
         load_opt_spec(_spec(tmp_path, HEAD + '[[scenario]]\nfloor = "soil_compactor"\nspeed = 3.0\n'))
     with pytest.raises(SpecError, match=r"\[scenario 1\] floor"):
         load_opt_spec(_spec(tmp_path, HEAD + '[[scenario]]\nfloor = "iso7096:EM12"\n'))
+
+
+def test_test_person_names_are_the_bench_masses(tmp_path):
+    # the reference: the seat bench's limit table, read here with tomllib (not through the code under test)
+    import tomllib
+
+    from seat_toolkit.seat_bench import limits
+
+    masses = tomllib.loads(limits.TABLE_PATH.read_text())["masses"]
+    cfg = load_opt_spec(_spec(tmp_path, HEAD + '[[scenario]]\ndriver_mass = "light"\n'
+                              '[[scenario]]\ndriver_mass = "heavy"\nfloor = "soil_compactor"\n'))
+    got = [s["params"]["driver_mass"] for s in cfg["scenarios"]]
+    assert got == [masses["light"]["value_kg"]] * 2 + [masses["heavy"]["value_kg"]] * 2
+    with pytest.raises(SpecError, match=r"o.toml:4: \[scenario 1\] driver_mass: 'medium' is not a test person "
+                                        r"\(allowed: a mass in kg, or one of 'light', 'heavy'\)"):
+        load_opt_spec(_spec(tmp_path, HEAD + '[[scenario]]\ndriver_mass = "medium"\n'))
+
+
+def test_checked_in_tuning_specs_use_the_bench_masses():
+    # the tuned tables and the baselines are tuned on the bench's test persons, named, not copied as numbers
+    from seat_toolkit.experiment import paths
+
+    for name in ("optimize_calibrated_sas", "optimize_calibrated_sas_qzss", "baseline_constant", "baseline_end_stop"):
+        text = (paths.ROOT / "analysis/src/seat_toolkit/experiment/specs" / f"{name}.toml").read_text()
+        masses = [ln.split("=", 1)[1].strip() for ln in text.splitlines() if ln.startswith("driver_mass")]
+        assert masses and set(masses) == {'"light"', '"heavy"'}, name

@@ -23,6 +23,21 @@ def soil_compactor_floor() -> str:
 
     return f"iso7096:{limits.default_class()}"
 
+#: the names a scenario's ``driver_mass`` may give instead of kg: the seat bench's test persons
+TEST_PERSONS = ("light", "heavy")
+
+
+def test_person_kg(name: str, where: str) -> float:
+    """The mass a scenario names ``driver_mass = "light"`` or ``"heavy"``: the ISO 7096 / ISO 10326-1 test person
+    as the seat bench's limit table declares it once (:func:`seat_toolkit.seat_bench.limits.mass_kg`), kg."""
+    from seat_toolkit.seat_bench import limits
+
+    if name not in TEST_PERSONS:
+        raise SpecError(f"{where}: {name!r} is not a test person (allowed: a mass in kg, or one of "
+                        f"{', '.join(repr(t) for t in TEST_PERSONS)})")
+    return limits.mass_kg(name)
+
+
 #: the objectives a spec may name: (the row field averaged over the runs, its unit, its words)
 OBJECTIVES = {"a_w": ("a_w_mps2", "m/s^2", "mean seat a_w (ISO 2631-1 Wk)"),
               "vdv": ("vdv_mps175", "m/s^1.75", "mean seat VDV (ISO 2631-1 Wk)")}
@@ -146,6 +161,8 @@ def _base_scenarios(path: Path, text: str, doc: dict, cfg: dict) -> list:
         for k, v in s.items():
             kk = k.replace("-", "_")
             v = soil_compactor_floor() if kk == "floor" and v == "soil_compactor" else v
+            if kk == "driver_mass" and isinstance(v, str):
+                v = test_person_kg(v, where(k, f"scenario {n}"))
             if kk in ("seat", "controller", "transport"):
                 raise SpecError(f"{where(k, 'scenario')}: set in [optimize] (seat) / fixed (controller = float) "
                                 f"for the optimiser, not per scenario (scenario {n})")

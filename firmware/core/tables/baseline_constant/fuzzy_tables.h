@@ -13,8 +13,8 @@
 #include "fuzzy_table_types.h"  /* the table types and objects, shared by every spec (hand-written) */
 
 /// uint16 hash of the spec that runs: CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF) of the ASCII text
-/// "e_um=-20000,-10000,0,10000,20000;ec_10umps=-30000,-15000,0,15000,30000;c_semi_q4=10400,10800,11200,11600,12000;rule=2222222222222222222222222"
-#define FUZZY_SPEC_HASH16 0x697Bu
+/// "e_um=-20000,-10000,0,10000,20000;ec_10umps=-30000,-15000,0,15000,30000;c_semi_q4=11200,11600,12000,12400,12800;rule=2222222222222222222222222"
+#define FUZZY_SPEC_HASH16 0x539Cu
 
 /// Universe of e, LSB 1 um (inputs are clamped to it).
 #define FUZZY_E_MIN_UM (-20000)
@@ -23,20 +23,20 @@
 #define FUZZY_EC_MIN_10UMPS (-30000)
 #define FUZZY_EC_MAX_10UMPS (30000)
 /// Output universe of C_semi, Q12.4 (1/16 N*s/m).
-#define FUZZY_OUT_MIN_Q4 (10400u)
-#define FUZZY_OUT_MAX_Q4 (12000u)
+#define FUZZY_OUT_MIN_Q4 (11200u)
+#define FUZZY_OUT_MAX_Q4 (12800u)
 /// Attainable centroid range (Q12.4): [c_0 + (c_1 - c_0)/3, c_4 - (c_4 - c_3)/3], the centroids of the
 /// right-angled end sets alone; the step saturates its result to it.
-#define FUZZY_OUT_ATTAIN_MIN_Q4 (10533u)
-#define FUZZY_OUT_ATTAIN_MAX_Q4 (11867u)
+#define FUZZY_OUT_ATTAIN_MIN_Q4 (11333u)
+#define FUZZY_OUT_ATTAIN_MAX_Q4 (12667u)
 /// Returned if no rule fires (cannot happen with a Ruspini partition): the FCL's DEFAULT, else the
 /// universe's midpoint.
-#define FUZZY_OUT_DEFAULT_Q4 (11200u)
+#define FUZZY_OUT_DEFAULT_Q4 (12000u)
 
 /// The spec in SI units (initialisers for fuzzy_ref_spec_t; host reference only).
 #define FUZZY_SPEC_E_CENTRES_M {-0.02, -0.01, 0.0, 0.01, 0.02}
 #define FUZZY_SPEC_EC_CENTRES_MPS {-0.3, -0.15, 0.0, 0.15, 0.3}
-#define FUZZY_SPEC_OUT_CENTRES_NSPM {650.0, 675.0, 700.0, 725.0, 750.0}
+#define FUZZY_SPEC_OUT_CENTRES_NSPM {700.0, 725.0, 750.0, 775.0, 800.0}
 #define FUZZY_SPEC_RULE {{2, 2, 2, 2, 2}, {2, 2, 2, 2, 2}, {2, 2, 2, 2, 2}, {2, 2, 2, 2, 2}, {2, 2, 2, 2, 2}}
 
 /// Area and moment (64-bit) are rounded to 32 bits by >> FUZZY_OUT_SHIFT before the one division.
@@ -45,7 +45,7 @@
 /// Table initialisers (fuzzy.c keeps its own static copies so the compiler can fold them).
 #define FUZZY_TABLE_E_INIT {{-20000, -10000, 0, 10000, 20000}, {214748u, 214748u, 214748u, 214748u}}
 #define FUZZY_TABLE_EC_INIT {{-30000, -15000, 0, 15000, 30000}, {143166u, 143166u, 143166u, 143166u}}
-#define FUZZY_TABLE_OUT_INIT {{10400u, 10800u, 11200u, 11600u, 12000u}, {4800u, 9600u, 9600u, 9600u, 4800u}, {0u, 3840000u, 7680000u, 11520000u, 7680000u}, {640000, 0, 0, 0, -640000}, {2400u, 2400u, 2400u, 2400u}, {480000u, 1440000u, 2400000u, 3360000u}}
+#define FUZZY_TABLE_OUT_INIT {{11200u, 11600u, 12000u, 12400u, 12800u}, {4800u, 9600u, 9600u, 9600u, 4800u}, {0u, 3840000u, 7680000u, 11520000u, 7680000u}, {640000, 0, 0, 0, -640000}, {2400u, 2400u, 2400u, 2400u}, {480000u, 1440000u, 2400000u, 3360000u}}
 #define FUZZY_RULE_INIT {{2u, 2u, 2u, 2u, 2u}, {2u, 2u, 2u, 2u, 2u}, {2u, 2u, 2u, 2u, 2u}, {2u, 2u, 2u, 2u, 2u}, {2u, 2u, 2u, 2u, 2u}}
 
 #endif  /* SEAT_FUZZY_TABLES_H */

@@ -13,12 +13,12 @@
 #include "fuzzy_table_types.h"  /* the table types and objects, shared by every spec (hand-written) */
 
 /// uint16 hash of the spec that runs: CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF) of the ASCII text
-/// "e_um=-25000,-12500,0,12500,25000;ec_10umps=-30000,-15000,0,15000,30000;c_semi_q4=9600,13200,16800,20400,24000;rule=4200040000000000000400024"
-#define FUZZY_SPEC_HASH16 0x8098u
+/// "e_um=-30000,-15000,0,15000,30000;ec_10umps=-30000,-15000,0,15000,30000;c_semi_q4=9600,13200,16800,20400,24000;rule=4200040000000000000400024"
+#define FUZZY_SPEC_HASH16 0xFB29u
 
 /// Universe of e, LSB 1 um (inputs are clamped to it).
-#define FUZZY_E_MIN_UM (-25000)
-#define FUZZY_E_MAX_UM (25000)
+#define FUZZY_E_MIN_UM (-30000)
+#define FUZZY_E_MAX_UM (30000)
 /// Universe of ec, LSB 10 um/s (inputs are clamped to it).
 #define FUZZY_EC_MIN_10UMPS (-30000)
 #define FUZZY_EC_MAX_10UMPS (30000)
@@ -34,7 +34,7 @@
 #define FUZZY_OUT_DEFAULT_Q4 (16800u)
 
 /// The spec in SI units (initialisers for fuzzy_ref_spec_t; host reference only).
-#define FUZZY_SPEC_E_CENTRES_M {-0.025, -0.0125, 0.0, 0.0125, 0.025}
+#define FUZZY_SPEC_E_CENTRES_M {-0.03, -0.015, 0.0, 0.015, 0.03}
 #define FUZZY_SPEC_EC_CENTRES_MPS {-0.3, -0.15, 0.0, 0.15, 0.3}
 #define FUZZY_SPEC_OUT_CENTRES_NSPM {600.0, 825.0, 1050.0, 1275.0, 1500.0}
 #define FUZZY_SPEC_RULE {{4, 2, 0, 0, 0}, {4, 0, 0, 0, 0}, {0, 0, 0, 0, 0}, {0, 0, 0, 0, 4}, {0, 0, 0, 2, 4}}
@@ -43,7 +43,7 @@
 #define FUZZY_OUT_SHIFT 32u
 
 /// Table initialisers (fuzzy.c keeps its own static copies so the compiler can fold them).
-#define FUZZY_TABLE_E_INIT {{-25000, -12500, 0, 12500, 25000}, {171799u, 171799u, 171799u, 171799u}}
+#define FUZZY_TABLE_E_INIT {{-30000, -15000, 0, 15000, 30000}, {143166u, 143166u, 143166u, 143166u}}
 #define FUZZY_TABLE_EC_INIT {{-30000, -15000, 0, 15000, 30000}, {143166u, 143166u, 143166u, 143166u}}
 #define FUZZY_TABLE_OUT_INIT {{9600u, 13200u, 16800u, 20400u, 24000u}, {43200u, 86400u, 86400u, 86400u, 43200u}, {0u, 311040000u, 622080000u, 933120000u, 622080000u}, {51840000, 0, 0, 0, -51840000}, {21600u, 21600u, 21600u, 21600u}, {38880000u, 116640000u, 194400000u, 272160000u}}
 #define FUZZY_RULE_INIT {{4u, 2u, 0u, 0u, 0u}, {4u, 0u, 0u, 0u, 0u}, {0u, 0u, 0u, 0u, 0u}, {0u, 0u, 0u, 0u, 4u}, {0u, 0u, 0u, 2u, 4u}}
