@@ -10,7 +10,6 @@ the plant :func:`seat_toolkit.firmware.candidate.build` makes for it where that 
 from __future__ import annotations
 
 import importlib.util
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,7 +19,7 @@ from seat_toolkit.experiment import paths
 from seat_toolkit.fcl import fuzzygen
 
 __all__ = ["Candidate", "candidates", "bench_run", "read_record", "run_plant", "hash_problem", "PlantRunError",
-           "FLOAT_MARK"]
+           "FLOAT_MARK", "RECORD_COLUMNS"]
 
 #: the controller column of a table that runs as floating point because its firmware is not built
 FLOAT_MARK = "float (firmware of this FCL not built)"
@@ -131,28 +130,30 @@ def _file_duration_s(floor: str) -> float:
     return (n - 1) / 1000.0
 
 
+#: The record columns the bench reads: time (s), seat and cab-floor accelerations (m/s^2), deflection (m).
+RECORD_COLUMNS = ("t_s", "seat_acc_mps2", "cab_floor_acc_mps2", "seat_defl_m")
+
+
 def read_record(record) -> tuple:
-    """The bench's columns of a run's record (the plant's ``.npy`` or the SIL's ``plant.csv``) and its meta JSON.
+    """The bench's columns of a run's record (the plant's ``.npy`` or the SIL's ``plant.csv``) and its meta JSON,
+    through the toolkit's plant-record reader (:func:`seat_toolkit.logs.read_plant_csv`: every column the plant
+    writes must be there, :data:`RECORD_COLUMNS` are read and validated).
 
     Returns
     -------
     (cols, meta) : (dict of ndarray, dict)
-        ``t_s`` (s), ``seat_acc_mps2``, ``cab_floor_acc_mps2`` (m/s^2), ``seat_defl_m`` (m) as float64 arrays;
-        the side file ``<record>.meta.json`` ({} without one).
-    """
-    rec = Path(record)
-    names = ("t_s", "seat_acc_mps2", "cab_floor_acc_mps2", "seat_defl_m")
-    if rec.suffix == ".csv":
-        from seat_toolkit import logs
+        :data:`RECORD_COLUMNS`: ``t_s`` (s), ``seat_acc_mps2``, ``cab_floor_acc_mps2`` (m/s^2), ``seat_defl_m``
+        (m) as contiguous float64 arrays; the side file ``<record>.meta.json`` ({} without one).
 
-        whole = logs.read_plant_csv(rec, columns=list(names))
-        cols = {k: np.array(whole[k], dtype=np.float64) for k in names}
-    else:
-        arr = np.load(rec, allow_pickle=False)
-        cols = {k: np.array(arr[k], dtype=np.float64) for k in names if k in arr.dtype.names}
-    side = Path(str(rec) + ".meta.json")
-    meta = json.loads(side.read_text()) if side.exists() else {}
-    return cols, meta
+    Raises
+    ------
+    seat_toolkit.logs.LogError
+        Not a plant record (a column missing, a truncated ``.npy``, NaN, a gap): one line naming the file.
+    """
+    from seat_toolkit import logs
+
+    whole = logs.read_plant_csv(record, columns=list(RECORD_COLUMNS), contiguous=True)
+    return {k: np.ascontiguousarray(whole[k], dtype=np.float64) for k in RECORD_COLUMNS}, whole.meta
 
 
 def _read_all(record) -> dict:
