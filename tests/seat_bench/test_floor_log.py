@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from seat_toolkit import logs
 from seat_toolkit.seat_bench import cli, floor_log, signals
 from seat_toolkit.seat_bench.plant import Candidate, run_plant
 
@@ -109,7 +110,7 @@ def test_bad_options_are_one_line_exit_2_nothing_written(argv, words, tmp_path, 
 
 def test_a_plant_record_npy_is_read_by_its_floor_field(tmp_path):
     t = np.arange(12000) / 1000.0
-    rec = np.zeros(t.size, dtype=[("t_s", "f8"), ("seat_acc_mps2", "f8"), ("cab_floor_acc_mps2", "f8")])
+    rec = np.zeros(t.size, dtype=[(n, "<f8") for n in logs.PLANT_COLUMNS])    # the record the plant writes
     rec["t_s"], rec["cab_floor_acc_mps2"], rec["seat_acc_mps2"] = t, multisine(t), 0.5 * multisine(t)
     np.save(tmp_path / "rec.npy", rec)
     t1, x1, fs = floor_log.read_floor_log(tmp_path / "rec.npy")

@@ -12,7 +12,7 @@ import pytest
 
 from seat_toolkit import logs
 from seat_toolkit.experiment import paths
-from seat_toolkit.seat_bench import cli
+from seat_toolkit.seat_bench import cli, floor_log
 from seat_toolkit.seat_bench.plant import RECORD_COLUMNS, Candidate, PlantRunError, read_record, run_plant
 
 RECORD_TOML = paths.ROOT / "plant_sim" / "plant_record.toml"
@@ -91,12 +91,35 @@ def test_a_run_whose_record_lacks_a_column_fails_naming_it(tmp_path, fake_plant,
         run_plant(Candidate("ps", "passive", "passive", None, str(fake_plant)), "sine:2.0:1.0", 75.0, 1, 2.0)
 
 
-@pytest.mark.parametrize("bad", ["lacking cab_floor_acc_mps2", "truncated"])
+def with_nan(rec, column, row):
+    arr = np.load(rec)
+    arr[column][row] = np.nan
+    np.save(rec, arr)
+    return rec
+
+
+BAD_FLOORS = {"lacking cab_floor_acc_mps2": (lambda r: without(r, "cab_floor_acc_mps2"), "cab_floor_acc_mps2"),
+              "lacking road_left_m": (lambda r: without(r, "road_left_m"), "road_left_m"),
+              "truncated": (truncated, ".npy"),
+              "nan floor": (lambda r: with_nan(r, "cab_floor_acc_mps2", 700), "row 700")}
+
+
+@pytest.mark.parametrize("bad", list(BAD_FLOORS))
 def test_a_bad_record_as_floor_log_is_one_line_exit_2_nothing_written(tmp_path, fake_plant, capsys, bad):
-    rec = stand_in_record(fake_plant, tmp_path, seat="ps")
-    rec = without(rec, "cab_floor_acc_mps2") if bad.startswith("lacking") else truncated(rec)
+    spoil, words = BAD_FLOORS[bad]
+    rec = spoil(stand_in_record(fake_plant, tmp_path, seat="ps"))
     out = tmp_path / "out"
     rc = cli.main(["--floor", str(rec), "--seats", "ps", "--quick", "-o", str(out)])
     err = capsys.readouterr().err
-    assert rc == 2 and err.count("\n") == 1 and str(rec) in err, err
+    assert rc == 2 and err.count("\n") == 1 and str(rec) in err and words in err, err
     assert not out.exists()
+
+
+def test_a_floor_file_npy_is_read_by_its_floor_field(tmp_path):
+    """A floor file as a structured array (``t_s, floor_acc_mps2``: what the plant reads, not a record)."""
+    t = np.arange(12001) / 1000.0
+    arr = np.zeros(t.size, dtype=[("t_s", "<f8"), ("floor_acc_mps2", "<f8")])
+    arr["t_s"], arr["floor_acc_mps2"] = t, np.sin(2 * np.pi * 3.0 * t)
+    np.save(tmp_path / "floor.npy", arr)
+    t1, x1, fs = floor_log.read_floor_log(tmp_path / "floor.npy")
+    assert np.array_equal(t1, t) and np.array_equal(x1, arr["floor_acc_mps2"]) and fs == pytest.approx(1000.0)

@@ -112,10 +112,12 @@ def read_floor_log(path, time_col: str | None = None, floor_col: str | None = No
 
 
 def _read_npy(p: Path, floor_col: str | None = None) -> tuple:
-    """A ``.npy`` floor: the plant's record or a floor file as a structured array (the field `floor_col`, else
-    ``floor_acc_mps2`` or ``cab_floor_acc_mps2``)."""
+    """A ``.npy`` floor: the plant's record, read by the toolkit's plant-record reader
+    (:func:`seat_toolkit.logs.read_plant_csv`: every column the plant writes there, the floor column read and
+    validated), when the floor field is a record column (`floor_col`, else ``cab_floor_acc_mps2``); else a floor
+    file as a structured array (``t_s`` and the field `floor_col`, else ``floor_acc_mps2``)."""
     try:
-        arr = np.load(p, allow_pickle=False)
+        arr = np.load(p, mmap_mode="r", allow_pickle=False)
     except (ValueError, OSError, EOFError) as e:
         raise BenchError(f"{p}: not a readable .npy file ({type(e).__name__})") from None
     names = arr.dtype.names or ()
@@ -124,7 +126,16 @@ def _read_npy(p: Path, floor_col: str | None = None) -> tuple:
         want = floor_col or "one of floor_acc_mps2, cab_floor_acc_mps2"
         raise BenchError(f"{p}: a .npy floor is a 1-D structured array with t_s and {want} "
                          f"(fields: {', '.join(names) or 'none'})")
-    t, x = np.asarray(arr["t_s"], dtype=np.float64), np.asarray(arr[floor[0]], dtype=np.float64)
+    if floor[0] != FILE_FLOOR_COL and floor[0] in logs.PLANT_COLUMNS:    # the plant's record
+        del arr
+        rec = logs.read_plant_csv(p, columns=[floor[0]], contiguous=True, with_meta=False)
+        return rec["t_s"], rec[floor[0]], rec.fs_hz
+    return _floor_file_npy(p, np.asarray(arr["t_s"], dtype=np.float64), np.asarray(arr[floor[0]], dtype=np.float64))
+
+
+def _floor_file_npy(p: Path, t: np.ndarray, x: np.ndarray) -> tuple:
+    """``(t, x, fs_hz)`` of a floor file given as a ``.npy`` (not a plant record): finite, 2 samples or more, a
+    uniform step within 1 %."""
     bad = ~(np.isfinite(t) & np.isfinite(x))
     if bad.any():
         raise BenchError(f"{p}: row {int(np.flatnonzero(bad)[0])}: NaN or inf; finite values needed")
