@@ -6,7 +6,8 @@ Format (all tables optional except that something must be given)::
     duration = 60              # s
     seed = 1
     controller = "firmware"    # float | firmware   (only passed for the semi-active seats sas, sas_qzss)
-    transport = "plant"        # plant (in-process) | sil-lcm | sil-vcan (tools/sil; seat/duration/seed/profile only)
+    transport = "plant"        # plant (in-process) | sil-lcm | sil-vcan (tools/sil: seat, duration, seed, profile,
+                               # floor, driver_mass, controller = "firmware" and set keys only)
     profile = "calibrated"     # paper (default) | calibrated: roller_plant --profile
     [fixed.set]                # any plant `--set key=value`
     "actuator.tau_s" = 0.0
@@ -292,6 +293,29 @@ def _check_plant_range(key: str, value, where: str) -> None:
         raise SpecError(f"{where}: --set value of '{key}' = {value!r} out of range (the plant's [{lo:g}, {hi:g}])")
 
 
+#: the run keys a SIL transport passes on (:func:`seat_toolkit.experiment.runner.sil_args`: tools/sil's options,
+#: ``driver_mass`` as the plant's ``--set seat.mass_kg``; every ``set`` key too); ``controller`` only as
+#: ``firmware``, which is what the SIL runs
+SIL_KEYS = ("seat", "duration", "seed", "transport", "controller", "profile", "floor", "driver_mass")
+SIL_ALLOWED = "seat, duration, seed, profile, floor, driver_mass, controller = \"firmware\" and [*.set] keys"
+
+
+def _check_sil_run(p: dict, source: str, where) -> None:
+    """A run with a SIL transport (``sil-lcm`` / ``sil-vcan``, tools/sil): only :data:`SIL_KEYS`, the firmware
+    controller and a semi-active seat; else :class:`SpecError` naming the key (``where(key)``: file, line, table)."""
+    tr = p.get("transport", "plant")
+    if tr == "plant":
+        return
+    extra = sorted(set(p) - set(SIL_KEYS))
+    if extra:
+        raise SpecError(f"{where(extra[0])}: transport {tr} (tools/sil) takes only {SIL_ALLOWED}, not {extra[0]}")
+    if p.get("controller", "firmware") != "firmware":
+        raise SpecError(f"{where('controller')}: transport {tr} (tools/sil) runs the firmware: controller "
+                        f"must be \"firmware\" or absent, got {p['controller']!r}")
+    if p["seat"] not in SEMI_ACTIVE:
+        raise SpecError(f"{source}: transport {tr} needs a semi-active seat (sas, sas_qzss), got {p['seat']}")
+
+
 def make_run(params: dict, sets: dict | None = None) -> Run:
     """Normalise one run: drop the controller for passive seats (it has no meaning there), sort keys."""
     params = dict(params)
@@ -383,14 +407,7 @@ def build_runs(doc: dict, text: str = "", source: str = "<dict>") -> Spec:
         if "floor" in p and set(p) & set(NOT_ON_FLOOR):
             raise SpecError(f"{source}: floor (the seat bench) takes no {', '.join(sorted(set(p) & set(NOT_ON_FLOOR)))}"
                             f" (allowed without {', '.join(NOT_ON_FLOOR)})")
-        tr = p.get("transport", "plant")
-        if tr != "plant":
-            extra = set(p) - {"seat", "duration", "seed", "transport", "controller", "profile", "floor"}
-            if extra or s:
-                raise SpecError(f"{source}: transport {tr} (tools/sil) takes only seat, duration, seed, profile, floor; "
-                                f"got also {sorted(extra) + sorted(s)}")
-            if p["seat"] not in SEMI_ACTIVE:
-                raise SpecError(f"{source}: transport {tr} needs a semi-active seat (sas, sas_qzss), got {p['seat']}")
+        _check_sil_run(p, source, lambda k: where(k, "fixed" if k in fixed_p else "vary"))
         r = make_run(p, s)
         if r not in seen:
             seen.add(r)
