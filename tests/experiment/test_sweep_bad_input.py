@@ -123,17 +123,17 @@ CASES = [
     ("out-path-4096", lambda d: [_spec(d, GOOD), "-o", d / "/".join(["b" * 200] * 21)],
      r"-o: the path has \d+ bytes \(allowed <= 4095\)$"),
     ("out-journal-folder", lambda d: [_spec(d, GOOD), "-o", _out_with(d, "runs.jsonl", "dir")],
-     r"-o .*out: runs\.jsonl is a folder, not a regular file"),
+     r"-o .*out: runs\.jsonl is a folder, not a regular file: not replaced$"),
     ("out-journal-fifo", lambda d: [_spec(d, GOOD), "-o", _out_with(d, "runs.jsonl", "fifo")],
-     r"-o .*out: runs\.jsonl is a FIFO, not a regular file"),
+     r"-o .*out: runs\.jsonl is a FIFO, device or socket, not a regular file: not replaced$"),
     ("out-journal-symlink", lambda d: [_spec(d, GOOD), "-o", _out_with(d, "runs.jsonl", "link")],
-     r"-o .*out: runs\.jsonl is a symbolic link, not a regular file"),
+     r"-o .*out: runs\.jsonl is a symbolic link, not a regular file: not replaced$"),
     ("out-csv-folder", lambda d: [_spec(d, GOOD), "-o", _out_with(d, "results.csv", "dir")],
-     r"-o .*out: results\.csv is a folder"),
+     r"-o .*out: results\.csv is a folder, not a regular file: not replaced$"),
     ("out-parquet-symlink", lambda d: [_spec(d, GOOD), "-o", _out_with(d, "results.parquet", "link")],
-     r"-o .*out: results\.parquet is a symbolic link"),
+     r"-o .*out: results\.parquet is a symbolic link, not a regular file: not replaced$"),
     ("out-lock-fifo", lambda d: [_spec(d, GOOD), "-o", _out_with(d, "sweep.lock", "fifo")],
-     r"-o .*out: sweep\.lock is a FIFO"),
+     r"-o .*out: sweep\.lock is a FIFO, device or socket, not a regular file: not replaced$"),
 ]
 
 

@@ -91,21 +91,14 @@ def _signals_held():
 
 
 def outputs_problem(out_dir) -> str | None:
-    """One line naming an output name of :data:`OUTPUT_NAMES` in ``out_dir`` that is not a regular file, or None."""
-    for name in OUTPUT_NAMES:
-        q = Path(out_dir) / name
-        try:
-            mode = os.lstat(q).st_mode
-        except FileNotFoundError:
-            continue
-        except OSError as e:
-            return f"-o {out_dir}: {name}: {e.strerror}"
-        if not stat.S_ISREG(mode):
-            kind = ("a symbolic link" if stat.S_ISLNK(mode) else "a folder" if stat.S_ISDIR(mode)
-                    else "a FIFO" if stat.S_ISFIFO(mode) else "a device or socket")
-            return (f"-o {out_dir}: {name} is {kind}, not a regular file (a sweep neither replaces nor follows it: "
-                    f"move it away)")
-    return None
+    """One line naming an output name of :data:`OUTPUT_NAMES` in ``out_dir`` that is a link, folder, FIFO or device
+    (``-o DIR: NAME is ... not a regular file: not replaced``: the toolkit's one check,
+    :func:`seat_toolkit.files.refusal`), or None; a name that cannot be examined (no search permission on
+    ``out_dir``) as ``-o DIR: NAME: REASON``."""
+    try:
+        return cli_options.files_problem(OUTPUT_NAMES)(out_dir)
+    except OSError as e:
+        return f"-o {out_dir}: {Path(e.filename or out_dir).name}: {e.strerror}"
 
 
 @contextlib.contextmanager
