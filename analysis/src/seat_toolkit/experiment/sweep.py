@@ -21,7 +21,8 @@ Outputs in DIR:
 
 These names must be absent or regular files: a symbolic link, folder, FIFO or device in their place is
 refused (exit 2), never replaced or followed. SIGINT, SIGTERM and SIGHUP kill the running plants' process
-groups, journal the runs that finished, remove the runs' temporary folders and exit 130, 143, 129.
+groups (with ``--scheduler``, those on every worker of the scheduler: :func:`stop_remote`), journal the runs that
+finished, remove the runs' temporary folders and exit 130, 143, 129.
 """
 from __future__ import annotations
 
@@ -50,6 +51,9 @@ LOCK_NAME = "sweep.lock"
 OUTPUT_NAMES = ("runs.jsonl", "results.csv", "results.parquet", LOCK_NAME)
 #: the signals that stop a sweep cleanly, exit status 128 + the signal's number
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+#: on a stop, how long the Dask scheduler gets to pass the stop on to its workers, and the client to close, s
+#: (a dead scheduler must not hold the stop)
+REMOTE_STOP_TIMEOUT_S = 5.0
 
 
 class SweepBusy(RuntimeError):
@@ -158,8 +162,11 @@ def dask_client(scheduler: str | None = None, workers: int | None = None):
         client = Client(scheduler, timeout="30s")
         try:
             yield client
-        finally:
-            client.close()
+        except BaseException:               # a stop: a scheduler that does not answer must not hold it
+            with contextlib.suppress(Exception):
+                client.close(timeout=REMOTE_STOP_TIMEOUT_S)
+            raise
+        client.close()
         return
     pool = LocalPool(workers or os.cpu_count() or 2)
     try:
@@ -304,8 +311,9 @@ def run_batch(client, items, journal: Path, plant: str, keep_dir: str | None = N
     again by the scheduler; such runs are named on stderr in one line,
     ``<desc>: retried after a lost worker: <label>; ...``. On an exception in this thread (a stop signal:
     :class:`Interrupted`, ``KeyboardInterrupt``) the plants of a :class:`LocalPool` are killed
-    (:func:`seat_toolkit.experiment.runner.stop_children`), the runs that finished are journalled and the
-    exception goes on. ``analyse``: the figures of each run's record instead of the sweep's metrics
+    (:func:`seat_toolkit.experiment.runner.stop_children`) and the runs that finished are journalled; on a Dask
+    client an :class:`Interrupted` has every worker kill its plants (:func:`stop_remote`; why it did not reach
+    them, if so, in the exception's ``remote``); the exception goes on. ``analyse``: the figures of each run's record instead of the sweep's metrics
     (:func:`seat_toolkit.experiment.runner.execute`), one callable for every run or a dict ``{id: callable}``
     (the seat bench's runs differ in what they measure). Returns ``{id: row}`` for all items.
     """
@@ -326,6 +334,8 @@ def run_batch(client, items, journal: Path, plant: str, keep_dir: str | None = N
         from dask.distributed import as_completed
 
     runner.allow_runs()
+    if not isinstance(client, LocalPool):       # workers a stopped batch left stopping start plants again
+        client.run(runner.allow_runs)
     cut_torn_tail(journal)
     futs, logged = {}, set()
     with open(journal, "a") as jf:
@@ -337,9 +347,11 @@ def run_batch(client, items, journal: Path, plant: str, keep_dir: str | None = N
             prefetch_imports(metrics=isinstance(client, LocalPool))
             for f in as_completed(list(futs)):
                 _record(f, futs[f], results, logged, jf, bar, desc)
-        except BaseException:
+        except BaseException as e:
             if isinstance(client, LocalPool):
                 _stop_local(futs, results, logged, jf, bar, desc)
+            elif isinstance(e, Interrupted):
+                e.remote = stop_remote(client)
             raise
         finally:
             os.fsync(jf.fileno())
@@ -381,6 +393,19 @@ def _stop_local(futs: dict, results: dict, logged: set, jf, bar, desc: str) -> N
     for f, run_id in futs.items():
         if not f.cancelled() and run_id[1] not in logged:
             _record(f, run_id, results, logged, jf, bar, desc)
+
+
+def stop_remote(client) -> str | None:
+    """After a stop: every worker of the Dask ``client``'s scheduler kills its plants and starts no new one
+    (:func:`seat_toolkit.experiment.runner.stop_children` on each, ``Client.run``), within
+    :data:`REMOTE_STOP_TIMEOUT_S`; the queued runs go when the client closes. Returns None, or why the stop did
+    not reach the workers (one phrase)."""
+    try:
+        answers = client.run(runner.stop_children, on_error="return", callback_timeout=REMOTE_STOP_TIMEOUT_S)
+    except Exception as e:  # noqa: BLE001 - a dead or slow scheduler: say so, the local stop goes on
+        return f"the scheduler did not answer within {REMOTE_STOP_TIMEOUT_S:g} s, {type(e).__name__}"
+    failed = sorted(w for w, a in answers.items() if isinstance(a, BaseException))
+    return f"workers {', '.join(failed)} did not answer the stop" if failed else None
 
 
 def retried_runs(client, runs_by_key: dict) -> list:
@@ -454,7 +479,10 @@ def run_stoppable(tool: str, body, argv) -> int:
         return body(argv)
     except Interrupted as e:
         where = f" in {Path(e.out) / 'runs.jsonl'}" if getattr(e, "out", None) else ""
-        sys.stderr.write(f"{tool}: stopped by {signal.Signals(e.signum).name}: the plant runs killed, the "
+        remote = getattr(e, "remote", None)
+        killed = (f"the stop did not reach every worker ({remote}: their plants may run on)" if remote
+                  else "the plant runs killed")
+        sys.stderr.write(f"{tool}: stopped by {signal.Signals(e.signum).name}: {killed}, the "
                          f"finished runs journalled{where} (the same command resumes)\n")
         return 128 + e.signum
     except SweepBusy as e:
