@@ -335,7 +335,7 @@ def run_batch(client, items, journal: Path, plant: str, keep_dir: str | None = N
 
     runner.allow_runs()
     if not isinstance(client, LocalPool):       # workers a stopped batch left stopping start plants again
-        client.run(runner.allow_runs)
+        client.run(runner.allow_runs, on_error="ignore")   # a worker that fails here fails its runs too
     cut_torn_tail(journal)
     futs, logged = {}, set()
     with open(journal, "a") as jf:
