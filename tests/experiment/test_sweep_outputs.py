@@ -9,7 +9,7 @@ import os
 import pytest
 
 from seat_toolkit import files
-from seat_toolkit.experiment import sweep
+from seat_toolkit.experiment import cli_options, sweep
 
 
 @pytest.mark.parametrize("name", sweep.OUTPUT_NAMES)
@@ -30,8 +30,7 @@ def test_regular_or_absent_names_pass(tmp_path):
     assert sweep.outputs_problem(tmp_path) is None
 
 
-def test_a_name_that_cannot_be_examined_is_one_line(tmp_path, monkeypatch):
-    """No search permission on DIR (faked: this test may run as root, whom permissions do not stop)."""
+def _deny_under(tmp_path, monkeypatch):
     real_stat, real_lstat = os.stat, os.lstat
 
     def denied(real):
@@ -43,4 +42,16 @@ def test_a_name_that_cannot_be_examined_is_one_line(tmp_path, monkeypatch):
 
     monkeypatch.setattr(os, "stat", denied(real_stat))
     monkeypatch.setattr(os, "lstat", denied(real_lstat))
+
+
+def test_a_name_that_cannot_be_examined_is_one_line(tmp_path, monkeypatch):
+    """No search permission on DIR (faked: this test may run as root, whom permissions do not stop)."""
+    _deny_under(tmp_path, monkeypatch)
     assert sweep.outputs_problem(tmp_path) == f"-o {tmp_path}: runs.jsonl: {os.strerror(errno.EACCES)}"
+
+
+@pytest.mark.parametrize("names", [("report.md", "best.fcl"), ("bench.csv",), ("surface.csv", "index.html")])
+def test_every_tools_output_check_gives_one_line_for_a_name_it_cannot_examine(tmp_path, monkeypatch, names):
+    """optimize, calibrate, seat_bench and controller_surface check their names with the same function."""
+    _deny_under(tmp_path, monkeypatch)
+    assert cli_options.files_problem(names)(tmp_path) == f"-o {tmp_path}: {names[0]}: {os.strerror(errno.EACCES)}"

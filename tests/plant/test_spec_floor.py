@@ -43,8 +43,8 @@ def test_floor_passed_to_the_sil_transport():
 
 
 def test_driver_mass_and_set_table_reach_the_sil_plant():
-    """A SIL run's driver mass and `set` table (the seat bench's SIL runs, made by make_run; a sweep spec refuses
-    both with a SIL transport) reach the plant as its --set keys: tools/sil has no --driver-mass."""
+    """A SIL run's driver mass and `set` table (the seat bench's SIL runs, made by make_run; a sweep spec takes
+    both with a SIL transport too) reach the plant as its --set keys: tools/sil has no --driver-mass."""
     from seat_toolkit.experiment.spec import make_run
 
     r = make_run({"seat": "sas", "transport": "sil-lcm", "driver_mass": 72.5, "duration": 2},

@@ -109,10 +109,14 @@ def out_problem(out: str) -> str | None:
 def files_problem(names):
     """An ``out_check`` for :func:`parse_checked`: the first output file of ``names`` (in the folder) that is a
     link, folder, FIFO or device, which the tool would not replace (:func:`seat_toolkit.files.refusal`), as one
-    line ``-o DIR: NAME is ...``, or None; checked before any run."""
+    line ``-o DIR: NAME is ...``, or None; checked before any run. A name that cannot be examined (no search
+    permission on the folder) is one line too, ``-o DIR: NAME: REASON``."""
     def check(out) -> str | None:
         for name in names:
-            why = files.refusal(Path(out) / name)
+            try:
+                why = files.refusal(Path(out) / name)
+            except OSError as e:
+                return f"-o {out}: {name}: {e.strerror or e}"
             if why:
                 return f"-o {out}: {name} {why}"
         return None

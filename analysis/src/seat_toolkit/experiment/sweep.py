@@ -99,10 +99,7 @@ def outputs_problem(out_dir) -> str | None:
     (``-o DIR: NAME is ... not a regular file: not replaced``: the toolkit's one check,
     :func:`seat_toolkit.files.refusal`), or None; a name that cannot be examined (no search permission on
     ``out_dir``) as ``-o DIR: NAME: REASON``."""
-    try:
-        return cli_options.files_problem(OUTPUT_NAMES)(out_dir)
-    except OSError as e:
-        return f"-o {out_dir}: {Path(e.filename or out_dir).name}: {e.strerror}"
+    return cli_options.files_problem(OUTPUT_NAMES)(out_dir)
 
 
 @contextlib.contextmanager
