@@ -310,9 +310,10 @@ def run_batch(client, items, journal: Path, plant: str, keep_dir: str | None = N
     :class:`Interrupted`, ``KeyboardInterrupt``) the plants of a :class:`LocalPool` are killed
     (:func:`seat_toolkit.experiment.runner.stop_children`) and the runs that finished are journalled; on a Dask
     client an :class:`Interrupted` has every worker kill its plants (:func:`stop_remote`; why it did not reach
-    them, if so, in the exception's ``remote``); the exception goes on. ``analyse``: the figures of each run's record instead of the sweep's metrics
-    (:func:`seat_toolkit.experiment.runner.execute`), one callable for every run or a dict ``{id: callable}``
-    (the seat bench's runs differ in what they measure). Returns ``{id: row}`` for all items.
+    them, if so, in the exception's ``remote``); the exception goes on. ``analyse``: the figures of each run's
+    record instead of the sweep's metrics (:func:`seat_toolkit.experiment.runner.execute`), one callable for
+    every run or a dict ``{id: callable}`` (the seat bench's runs differ in what they measure). Returns
+    ``{id: row}`` for all items.
     """
     done = {k: v for k, v in read_journal(journal, warn=desc).items() if v.get("status") == "ok"}
     results = {i: done[i] for _, i in items if i in done}
