@@ -305,13 +305,21 @@ def test_optimizer_spec_seeds_and_fixed(tmp_path):
 
 
 def test_checked_in_optimizer_specs_cover_the_envelope():
+    import tomllib
+
+    from seat_toolkit.seat_bench import limits
+
+    ranges = {k: v["range_kg"] for k, v in tomllib.loads(limits.TABLE_PATH.read_text())["masses"].items()
+              if k in ("light", "heavy")}
     for seat in ("sas", "sas_qzss"):
         cfg = optimize.load_opt_spec(ROOT / f"analysis/src/seat_toolkit/experiment/specs/optimize_calibrated_{seat}.toml")
         road = [s["params"] for s in cfg["scenarios"] if "floor" not in s["params"]]
         pts = {(p["driver_mass"], p["speed"]) for p in road}
-        # the ISO 10326-1 light and heavy test persons (about 55 and 98 kg) at 1-5 m/s
-        assert min(m for m, _ in pts) <= 60 and max(m for m, _ in pts) >= 98 and len({v for _, v in pts}) >= 3
-        assert all(50 <= m <= 100 and 1 <= v <= 5 for m, v in pts) and cfg["seat"] == seat and len(cfg["seeds"]) >= 2
+        # the ISO 7096 / 10326-1 light and heavy test persons (within the ranges of the bench's table) at 1-5 m/s
+        masses = {m for m, _ in pts}
+        assert len(masses) == 2 and ranges["light"][0] <= min(masses) <= ranges["light"][1]
+        assert ranges["heavy"][0] <= max(masses) <= ranges["heavy"][1] and len({v for _, v in pts}) >= 3
+        assert all(1 <= v <= 5 for _, v in pts) and cfg["seat"] == seat and len(cfg["seeds"]) >= 2
         assert not set(cfg["holdout_seeds"] or []) & set(cfg["seeds"])
         assert not set(cfg["seeds"]) & {1, 2, 3}  # the experiment's evaluation seeds stay out of sample
         assert all(s["params"]["profile"] == "calibrated" for s in cfg["scenarios"])
