@@ -3,7 +3,7 @@
 # them: they need the plant binary, which ctest passes in SEAT_PLANT / SEAT_BUILD_DIR.
 if(TARGET roller_plant)
   # cluster: a dask scheduler and two dask workers on loopback (GUIDE.md's multi-machine recipe), one killed
-  foreach(t sweep sweep_sil optimize experiment_quick calibrate cluster)
+  foreach(t sweep sweep_sil sweep_sil_stop optimize experiment_quick calibrate cluster)
     add_test(NAME experiment.${t}
              COMMAND ${SEAT_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/ctest_${t}.py)
     set_tests_properties(experiment.${t} PROPERTIES

@@ -43,19 +43,26 @@ _STOPPING = threading.Event()
 
 
 def stop_children() -> int:
-    """Kill the process group of every running plant (SIGKILL) and start no new one; the runs raise
-    :class:`Stopped`. Returns the number of groups killed."""
+    """Kill the process group of every running plant and of every SIL child (ECU, plant, recorder: the
+    registry of :func:`seat_toolkit.sil.procs.stop_registered`) with SIGKILL, and start no new one; the runs
+    raise :class:`Stopped`. Returns the number of plants and SIL children killed."""
+    from seat_toolkit.sil import procs as sil_procs   # light (no third-party import); imported here, not at a run
+
     with _LIVE_LOCK:                # under the lock: no pid of the set is reaped (and reused) meanwhile
         _STOPPING.set()
         for proc in _LIVE:
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(proc.pid, signal.SIGKILL)
-        return len(_LIVE)
+        killed = len(_LIVE)
+    return killed + sil_procs.stop_registered()
 
 
 def allow_runs() -> None:
-    """Undo :func:`stop_children` (the start of a batch)."""
+    """Undo :func:`stop_children` (the start of a batch): plants and SIL children start again."""
+    from seat_toolkit.sil import procs as sil_procs
+
     _STOPPING.clear()
+    sil_procs.allow_starts()
 
 
 def plant_command(run: Run, plant: str, out_csv: str) -> list:
@@ -214,8 +221,12 @@ def _run_sil(args: list, work: Path) -> tuple:
     """The SIL run of ``args`` in this process (:func:`seat_toolkit.sil.cli.run`, quiet): (exit status, its
     one-line result; a refused argument is one line on this process's stderr)."""
     from seat_toolkit.sil import cli as sil_cli
+    from seat_toolkit.sil.procs import Stopped as SilStopped
 
-    rc = sil_cli.run(args, quiet=True)
+    try:
+        rc = sil_cli.run(args, quiet=True)
+    except SilStopped as e:                 # stop_children killed its ECU / plant: no row, as for a plant
+        raise Stopped(str(e)) from None
     result = work / "result.txt"
     return rc, (result.read_text() if result.exists() else "the SIL run wrote no result (see stderr)")
 

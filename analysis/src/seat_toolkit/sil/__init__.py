@@ -7,7 +7,8 @@ cli
 run
     One run's processes: recorder, ECU and plant on this machine, or in the vcan guest (``tools/vcan_vm``).
 procs
-    Child processes (own process groups, killed on any exit path), LCM multicast on loopback, the build tree.
+    Child processes (own process groups, killed on any exit path; a process-wide registry that a sweep's stop
+    kills), LCM multicast on loopback, the build tree.
 result
     The facts read from a run's files and the one-line result.
 timer

@@ -62,8 +62,8 @@ from seat_toolkit import files
 from seat_toolkit.cli_parser import Parser
 from seat_toolkit.constants import SEMI_ACTIVE
 from seat_toolkit.sil import timer as sil_timer
-from seat_toolkit.sil.procs import (LCM_GROUP, _on_signal, find_build, free_lcm_port,
-                                            lcm_loopback_multicast, stop_all)
+from seat_toolkit.sil.procs import (LCM_GROUP, Stopped, _on_signal, find_build, free_lcm_port,
+                                            lcm_loopback_multicast, stop_all, stopped_here)
 from seat_toolkit.sil.result import a_w_of, one_line, remove_partial
 from seat_toolkit.sil.run import RECORDER_SCHED, floor_args, run_inner, run_vcan
 
@@ -198,6 +198,27 @@ def dispatch(a, out):
     return run_inner(a, spec, path)
 
 
+def dispatch_stoppable(a, out):
+    """:func:`dispatch`, where a stop (:func:`seat_toolkit.sil.procs.stop_registered`) that killed one of the
+    run's children, or refused to start one, is :class:`seat_toolkit.sil.procs.Stopped` (whatever the run made of
+    its killed children: an exit status, an early recorder exit, a missing file), raised after the children are
+    stopped and the run's partial data files removed. Returns the result dict."""
+    try:
+        res = dispatch(a, out)
+        if not stopped_here():
+            return res
+        why = Stopped("the SIL run's children were killed by a stop")
+    except Stopped as e:
+        why = e
+    except Exception as e:
+        if not stopped_here():
+            raise
+        why = Stopped(f"the SIL run's children were killed by a stop ({type(e).__name__} after it)")
+    stop_all()
+    remove_partial(out)
+    raise why
+
+
 def finish(a, out, res, t0, quiet=False):
     """Complete the result (a_w of the plant log and of the reference, the verdict), write DIR/result.json and
     DIR/result.txt, print the one-line result (unless `quiet`). Returns the exit status: 0 ok, 1 failed,
@@ -242,6 +263,12 @@ def run(argv=None, quiet=False) -> int:
     -------
     int
         The exit status of ``tools/sil`` (0 ok, 1 failed, 2 bad arguments, 77 realtime unjudged, 130 interrupted).
+
+    Raises
+    ------
+    seat_toolkit.sil.procs.Stopped
+        A stop (:func:`seat_toolkit.sil.procs.stop_registered`, a sweep's) killed the run's children or refused
+        to start one: nothing of the run runs on, its partial data files are removed, no result is written.
     """
     ap = parser()
     try:
@@ -256,7 +283,7 @@ def run(argv=None, quiet=False) -> int:
             os.remove(os.path.join(out, stale))
     t0 = time.monotonic()
     try:
-        res = dispatch(a, out)
+        res = dispatch_stoppable(a, out)
     except KeyboardInterrupt:
         stop_all()
         removed, kept = remove_partial(out)

@@ -1,7 +1,15 @@
 """The SIL runner's child processes and host set-up: every child in its own process group, killed on any exit
-path; LCM multicast on loopback; a free LCM port; the build tree of the binaries."""
+path; LCM multicast on loopback; a free LCM port; the build tree of the binaries.
+
+Every child is also in a process-wide registry: :func:`stop_registered` (called by
+:func:`seat_toolkit.experiment.runner.stop_children`, a sweep's stop) kills all of them from any thread (every
+process group of each child's session, SIGKILL) and refuses new ones until :func:`allow_starts`; the run whose
+child it killed raises :class:`Stopped` (:func:`seat_toolkit.sil.cli.run`). A child
+leaves the registry before its pid is freed (:func:`wait`, :func:`poll` see its exit without reaping it, then
+reap), so that a stop never signals a reused pid."""
 import ctypes
 import os
+import select
 import shutil
 import signal
 import socket
@@ -19,6 +27,15 @@ LCM_GROUP = "239.255.76.67"
 _local = threading.local()
 _ports_lock = threading.Lock()
 _ports_given = set()  # LCM ports handed out by free_lcm_port in this process
+#: every running child of every thread (not yet reaped) and the stop flag; both changed only under the lock,
+#: so that no child starts after :func:`stop_registered` and none of its pids is freed while it signals
+_LIVE: set = set()
+_LIVE_LOCK = threading.Lock()
+_STOPPING = threading.Event()
+
+
+class Stopped(Exception):
+    """The SIL run was not finished: :func:`stop_registered` killed one of its children or refused to start one."""
 
 
 def _children() -> list:
@@ -46,28 +63,123 @@ def _pdeathsig():
 
 
 def start(cmd, **kw):
-    """Start a child in a new session (own process group) and remember it (as this thread's)."""
-    p = subprocess.Popen(cmd, start_new_session=True, preexec_fn=_pdeathsig, **kw)
+    """Start a child in a new session (own process group) and remember it (as this thread's and in the
+    registry); after :func:`stop_registered` (until :func:`allow_starts`) raise :class:`Stopped` instead."""
+    with _LIVE_LOCK:
+        if _STOPPING.is_set():
+            for key in ("stdout", "stderr"):     # the caller's log files, opened for this child
+                if hasattr(kw.get(key), "close"):
+                    kw[key].close()
+            raise Stopped(f"not started after a stop: {os.path.basename(str(cmd[0]))}")
+        p = subprocess.Popen(cmd, start_new_session=True, preexec_fn=_pdeathsig, **kw)
+        _LIVE.add(p)
     _children().append(p)
     return p
 
 
+def _session_groups(sids: set) -> set:
+    """The process groups of the sessions ``sids`` (the sessions' own groups and those a member made with
+    setpgid, e.g. ``timeout`` in tools/vcan_vm's host path), read from /proc."""
+    groups = set(sids)
+    try:
+        names = [n for n in os.listdir("/proc") if n.isdigit()]
+    except OSError:
+        return groups
+    for name in names:
+        try:
+            with open(f"/proc/{name}/stat", "rb") as f:
+                stat = f.read()
+            fields = stat[stat.rindex(b")") + 2:].split()   # state ppid pgrp session ...
+            if int(fields[3]) in sids:
+                groups.add(int(fields[2]))
+        except (OSError, ValueError, IndexError):           # gone meanwhile
+            continue
+    return groups
+
+
+def stop_registered() -> int:
+    """Kill every process group of the session of every registered child of every thread (SIGKILL: each child
+    leads its own session) and start no new one until :func:`allow_starts`; the runs they belong to raise
+    :class:`Stopped`. Returns the number of registered children killed."""
+    with _LIVE_LOCK:              # under the lock: no pid of the set is reaped (and reused) meanwhile
+        _STOPPING.set()
+        for p in _LIVE:
+            p.seat_stopped = True
+        for group in _session_groups({p.pid for p in _LIVE}) if _LIVE else ():
+            try:
+                os.killpg(group, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        return len(_LIVE)
+
+
+def allow_starts() -> None:
+    """Undo :func:`stop_registered` (the start of a batch)."""
+    _STOPPING.clear()
+
+
+def stopped_here() -> bool:
+    """True when :func:`stop_registered` killed a child this thread started (since its last :func:`stop_all`)."""
+    return any(getattr(p, "seat_stopped", False) for p in _children())
+
+
+def _exited(p, timeout_s) -> bool:
+    """Whether ``p`` has exited within `timeout_s` s (None: wait for it), without reaping it (its pid stays
+    taken): a poll of a pidfd, else waitid(WNOWAIT)."""
+    if p.returncode is not None:
+        return True
+    try:
+        fd = os.pidfd_open(p.pid)
+    except (AttributeError, OSError):             # no pidfd (old kernel): waitid without reaping, polled
+        t_end = None if timeout_s is None else time.monotonic() + timeout_s
+        while os.waitid(os.P_PID, p.pid, os.WEXITED | os.WNOHANG | os.WNOWAIT) is None:
+            if t_end is not None and time.monotonic() >= t_end:
+                return False
+            time.sleep(0.01)
+        return True
+    try:
+        poller = select.poll()
+        poller.register(fd, select.POLLIN)
+        return bool(poller.poll(None if timeout_s is None else max(0, int(timeout_s * 1000))))
+    finally:
+        os.close(fd)
+
+
+def _reap(p) -> int:
+    """Take the exited ``p`` out of the registry, then reap it (its pid is freed only now): its exit status."""
+    with _LIVE_LOCK:
+        _LIVE.discard(p)
+    return p.wait()
+
+
+def wait(p, timeout=None) -> int:
+    """``p.wait(timeout)`` for a child of :func:`start` (reaped only once out of the registry)."""
+    if not _exited(p, timeout):
+        raise subprocess.TimeoutExpired(p.args, timeout)
+    return _reap(p)
+
+
+def poll(p):
+    """``p.poll()`` for a child of :func:`start`: its exit status, or None while it runs."""
+    return _reap(p) if _exited(p, 0) else None
+
+
 def stop(p, sig=signal.SIGTERM, grace=5.0):
     """Stop one of our children (its process group only), escalating to SIGKILL after `grace` s."""
-    if p.poll() is not None:
+    if poll(p) is not None:
         return p.returncode
     try:
         os.killpg(p.pid, sig)
     except ProcessLookupError:
         pass
     try:
-        return p.wait(timeout=grace)
+        return wait(p, timeout=grace)
     except subprocess.TimeoutExpired:
         try:
             os.killpg(p.pid, signal.SIGKILL)
         except ProcessLookupError:
             pass
-        return p.wait()
+        return wait(p)
 
 
 def stop_all():

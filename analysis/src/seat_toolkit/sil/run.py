@@ -10,7 +10,7 @@ import sys
 import time
 
 from seat_toolkit.experiment import paths
-from seat_toolkit.sil.procs import find_build, start, stop
+from seat_toolkit.sil.procs import find_build, poll, start, stop, wait
 from seat_toolkit.sil.result import bus_log_facts, failsafe_of, fault_counts, read_column, realtime_stats
 
 
@@ -91,7 +91,7 @@ def reference_run(a, out, plant_bin, plant_rc):
         ref_cmd += ["--set", kv]
     ref_cmd += floor_args(a)
     rp = start(ref_cmd, stdout=subprocess.DEVNULL, stderr=open(os.path.join(out, "reference.log"), "w"))
-    ref_rc = rp.wait(timeout=a.timeout)
+    ref_rc = wait(rp, timeout=a.timeout)
     ref = {"rc": ref_rc}
     if ref_rc == 0 and plant_rc == 0:
         x = read_column(os.path.join(out, "plant.csv"), "seat_acc_mps2")
@@ -132,12 +132,12 @@ def start_recorder(a, bus_spec, out, nice, use_own, own_rec, logs):
     logs["bus_log"] = os.path.basename(log_path)
     # The recorder must listen before the first frame: wait until it has bound (file created / grace).
     deadline = time.monotonic() + 10.0
-    while time.monotonic() < deadline and rec.poll() is None:
+    while time.monotonic() < deadline and poll(rec) is None:
         if os.path.exists(log_path) or bus_spec.startswith("socketcan:"):
             break
         time.sleep(0.02)
     time.sleep(0.3 if bus_spec.startswith("lcm:") else 0.05)
-    if rec.poll() is not None:
+    if poll(rec) is not None:
         raise RuntimeError(f"recorder exited early (rc {rec.returncode}); see {out}/recorder.log")
     return rec, log_path, rec_path
 
@@ -152,7 +152,7 @@ def start_ecu(a, bus_spec, out, build, rt, logs):
                          "--wake-log", os.path.join(out, "baseline_wake.csv"),
                          "--stats", os.path.join(out, "baseline_stats.json")]
         bp = start(base_cmd, stdout=subprocess.DEVNULL, stderr=open(os.path.join(out, "baseline.log"), "w"))
-        logs["baseline_rc"] = bp.wait(timeout=a.duration + 30.0)
+        logs["baseline_rc"] = wait(bp, timeout=a.duration + 30.0)
         rt_args = ["--wake-log", os.path.join(out, "ecu_wake.csv")]
     mode = "--realtime" if a.realtime else "--lockstep"
     return start(rt + [os.path.join(build, "bin", a.ecu_bin), "--bus", bus_spec, mode,
@@ -240,12 +240,12 @@ def run_inner(a, bus_spec, env_note):
     plant = start(rt + plant_command(a, bus_spec, out, build), stdout=open(os.path.join(out, "plant.out"), "w"),
                   stderr=open(os.path.join(out, "plant.log"), "w"))
     try:
-        plant_rc = plant.wait(timeout=a.timeout)
+        plant_rc = wait(plant, timeout=a.timeout)
     except subprocess.TimeoutExpired:
         plant_rc = f"timeout({stop(plant)})"
     wall_plant = time.monotonic() - t_plant
     try:
-        ecu_rc = ecu.wait(timeout=max(5.0, a.ecu_timeout + 2.0))
+        ecu_rc = wait(ecu, timeout=max(5.0, a.ecu_timeout + 2.0))
     except subprocess.TimeoutExpired:
         ecu_rc = f"timeout({stop(ecu)})"
     time.sleep(0.2)  # let the recorder flush the last frames
@@ -313,7 +313,7 @@ def vcan_progress(p, trace, duration_s):
         t.start()
     t0, shown = time.monotonic(), -1
     steps = int(round(duration_s * 1000))
-    while p.poll() is None:
+    while poll(p) is None:
         time.sleep(0.5)
         k = last_trace_step(trace + ".tmp")  # seat_ecu_sil writes it under .tmp, renamed at the end
         if k is None:
