@@ -7,10 +7,10 @@ const fuzzy_input_table_t fuzzy_table_ec = FUZZY_TABLE_EC_INIT;
 const fuzzy_output_table_t fuzzy_table_out = FUZZY_TABLE_OUT_INIT;
 
 /* rule[ec][e], columns e = NB NS Z PS PB:
- *   ec=NB: MS MS MS M  MB
- *   ec=NS: S  S  S  B  MB
- *   ec=Z : B  B  S  B  B
- *   ec=PS: MB M  M  MS S
- *   ec=PB: B  MS MS S  S
+ *   ec=NB: M  MS S  MS MB
+ *   ec=NS: S  MS S  MS B
+ *   ec=Z : B  MS MS MS MS
+ *   ec=PS: B  S  S  S  S
+ *   ec=PB: B  MS S  S  S
  */
 const uint8_t fuzzy_rule[5][5] = FUZZY_RULE_INIT;

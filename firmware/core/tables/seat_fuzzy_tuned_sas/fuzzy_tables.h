@@ -13,39 +13,39 @@
 #include "fuzzy_table_types.h"  /* the table types and objects, shared by every spec (hand-written) */
 
 /// uint16 hash of the spec that runs: CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF) of the ASCII text
-/// "e_um=-23274,-11637,0,11637,23274;ec_10umps=-10607,-5303,0,5303,10607;c_semi_q4=1600,5088,5952,10736,24000;rule=1112300043440443221041100"
-#define FUZZY_SPEC_HASH16 0x387Bu
+/// "e_um=-17947,-8974,0,8974,17947;ec_10umps=-7582,-3791,0,3791,7582;c_semi_q4=1600,3120,6496,9680,24000;rule=2101301014411114000041000"
+#define FUZZY_SPEC_HASH16 0x2FAFu
 
 /// Universe of e, LSB 1 um (inputs are clamped to it).
-#define FUZZY_E_MIN_UM (-23274)
-#define FUZZY_E_MAX_UM (23274)
+#define FUZZY_E_MIN_UM (-17947)
+#define FUZZY_E_MAX_UM (17947)
 /// Universe of ec, LSB 10 um/s (inputs are clamped to it).
-#define FUZZY_EC_MIN_10UMPS (-10607)
-#define FUZZY_EC_MAX_10UMPS (10607)
+#define FUZZY_EC_MIN_10UMPS (-7582)
+#define FUZZY_EC_MAX_10UMPS (7582)
 /// Output universe of C_semi, Q12.4 (1/16 N*s/m).
 #define FUZZY_OUT_MIN_Q4 (1600u)
 #define FUZZY_OUT_MAX_Q4 (24000u)
 /// Attainable centroid range (Q12.4): [c_0 + (c_1 - c_0)/3, c_4 - (c_4 - c_3)/3], the centroids of the
 /// right-angled end sets alone; the step saturates its result to it.
-#define FUZZY_OUT_ATTAIN_MIN_Q4 (2763u)
-#define FUZZY_OUT_ATTAIN_MAX_Q4 (19579u)
+#define FUZZY_OUT_ATTAIN_MIN_Q4 (2107u)
+#define FUZZY_OUT_ATTAIN_MAX_Q4 (19227u)
 /// Returned if no rule fires (cannot happen with a Ruspini partition): the FCL's DEFAULT, else the
 /// universe's midpoint.
 #define FUZZY_OUT_DEFAULT_Q4 (12800u)
 
 /// The spec in SI units (initialisers for fuzzy_ref_spec_t; host reference only).
-#define FUZZY_SPEC_E_CENTRES_M {-0.023274, -0.011637, 0.0, 0.011637, 0.023274}
-#define FUZZY_SPEC_EC_CENTRES_MPS {-0.10607, -0.05303, 0.0, 0.05303, 0.10607}
-#define FUZZY_SPEC_OUT_CENTRES_NSPM {100.0, 318.0, 372.0, 671.0, 1500.0}
-#define FUZZY_SPEC_RULE {{1, 1, 1, 2, 3}, {0, 0, 0, 4, 3}, {4, 4, 0, 4, 4}, {3, 2, 2, 1, 0}, {4, 1, 1, 0, 0}}
+#define FUZZY_SPEC_E_CENTRES_M {-0.017947, -0.008974, 0.0, 0.008974, 0.017947}
+#define FUZZY_SPEC_EC_CENTRES_MPS {-0.07582, -0.03791, 0.0, 0.03791, 0.07582}
+#define FUZZY_SPEC_OUT_CENTRES_NSPM {100.0, 195.0, 406.0, 605.0, 1500.0}
+#define FUZZY_SPEC_RULE {{2, 1, 0, 1, 3}, {0, 1, 0, 1, 4}, {4, 1, 1, 1, 1}, {4, 0, 0, 0, 0}, {4, 1, 0, 0, 0}}
 
 /// Area and moment (64-bit) are rounded to 32 bits by >> FUZZY_OUT_SHIFT before the one division.
 #define FUZZY_OUT_SHIFT 32u
 
 /// Table initialisers (fuzzy.c keeps its own static copies so the compiler can fold them).
-#define FUZZY_TABLE_E_INIT {{-23274, -11637, 0, 11637, 23274}, {184539u, 184539u, 184539u, 184539u}}
-#define FUZZY_TABLE_EC_INIT {{-10607, -5303, 0, 5303, 10607}, {404880u, 404956u, 404956u, 404880u}}
-#define FUZZY_TABLE_OUT_INIT {{1600u, 5088u, 5952u, 10736u, 24000u}, {41856u, 52224u, 67776u, 216576u, 159168u}, {0u, 182157312u, 294961152u, 1978638336u, 3565363200u}, {48664576, -45678592, 88560640, 612188160, -703734784}, {20928u, 5184u, 28704u, 79584u}, {36498432u, 20321280u, 193579776u, 1254880512u}}
-#define FUZZY_RULE_INIT {{1u, 1u, 1u, 2u, 3u}, {0u, 0u, 0u, 4u, 3u}, {4u, 4u, 0u, 4u, 4u}, {3u, 2u, 2u, 1u, 0u}, {4u, 1u, 1u, 0u, 0u}}
+#define FUZZY_TABLE_E_INIT {{-17947, -8974, 0, 8974, 17947}, {239327u, 239301u, 239301u, 239327u}}
+#define FUZZY_TABLE_EC_INIT {{-7582, -3791, 0, 3791, 7582}, {566469u, 566469u, 566469u, 566469u}}
+#define FUZZY_TABLE_OUT_INIT {{1600u, 3120u, 6496u, 9680u, 24000u}, {18240u, 58752u, 78720u, 210048u, 171840u}, {0u, 89303040u, 385413120u, 1697187840u, 3849216000u}, {9241600, 36347904, -5038080, 779698176, -820249600}, {9120u, 20256u, 19104u, 85920u}, {6931200u, 64981248u, 123946752u, 1309420800u}}
+#define FUZZY_RULE_INIT {{2u, 1u, 0u, 1u, 3u}, {0u, 1u, 0u, 1u, 4u}, {4u, 1u, 1u, 1u, 1u}, {4u, 0u, 0u, 0u, 0u}, {4u, 1u, 0u, 0u, 0u}}
 
 #endif  /* SEAT_FUZZY_TABLES_H */

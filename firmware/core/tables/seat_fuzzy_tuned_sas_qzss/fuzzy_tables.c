@@ -7,10 +7,10 @@ const fuzzy_input_table_t fuzzy_table_ec = FUZZY_TABLE_EC_INIT;
 const fuzzy_output_table_t fuzzy_table_out = FUZZY_TABLE_OUT_INIT;
 
 /* rule[ec][e], columns e = NB NS Z PS PB:
- *   ec=NB: MB S  S  M  M
- *   ec=NS: M  MS S  MS M
- *   ec=Z : MS MS S  S  M
- *   ec=PS: S  MS S  S  MS
- *   ec=PB: B  M  S  S  MS
+ *   ec=NB: M  S  M  S  MB
+ *   ec=NS: S  S  S  MS S
+ *   ec=Z : M  M  MS MS MB
+ *   ec=PS: S  MS S  MS MS
+ *   ec=PB: MB M  S  MS M
  */
 const uint8_t fuzzy_rule[5][5] = FUZZY_RULE_INIT;

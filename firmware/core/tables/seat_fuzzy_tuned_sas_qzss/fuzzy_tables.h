@@ -13,39 +13,39 @@
 #include "fuzzy_table_types.h"  /* the table types and objects, shared by every spec (hand-written) */
 
 /// uint16 hash of the spec that runs: CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF) of the ASCII text
-/// "e_um=-30183,-15092,0,15092,30183;ec_10umps=-30327,-15163,0,15163,30327;c_semi_q4=1600,3328,3648,8480,24000;rule=3002221012110020100142001"
-#define FUZZY_SPEC_HASH16 0xA71Au
+/// "e_um=-30512,-15256,0,15256,30512;ec_10umps=-9114,-4557,0,4557,9114;c_semi_q4=1600,3456,3952,8080,24000;rule=2020300010221130101132012"
+#define FUZZY_SPEC_HASH16 0x9CF0u
 
 /// Universe of e, LSB 1 um (inputs are clamped to it).
-#define FUZZY_E_MIN_UM (-30183)
-#define FUZZY_E_MAX_UM (30183)
+#define FUZZY_E_MIN_UM (-30512)
+#define FUZZY_E_MAX_UM (30512)
 /// Universe of ec, LSB 10 um/s (inputs are clamped to it).
-#define FUZZY_EC_MIN_10UMPS (-30327)
-#define FUZZY_EC_MAX_10UMPS (30327)
+#define FUZZY_EC_MIN_10UMPS (-9114)
+#define FUZZY_EC_MAX_10UMPS (9114)
 /// Output universe of C_semi, Q12.4 (1/16 N*s/m).
 #define FUZZY_OUT_MIN_Q4 (1600u)
 #define FUZZY_OUT_MAX_Q4 (24000u)
 /// Attainable centroid range (Q12.4): [c_0 + (c_1 - c_0)/3, c_4 - (c_4 - c_3)/3], the centroids of the
 /// right-angled end sets alone; the step saturates its result to it.
-#define FUZZY_OUT_ATTAIN_MIN_Q4 (2176u)
-#define FUZZY_OUT_ATTAIN_MAX_Q4 (18827u)
+#define FUZZY_OUT_ATTAIN_MIN_Q4 (2219u)
+#define FUZZY_OUT_ATTAIN_MAX_Q4 (18693u)
 /// Returned if no rule fires (cannot happen with a Ruspini partition): the FCL's DEFAULT, else the
 /// universe's midpoint.
 #define FUZZY_OUT_DEFAULT_Q4 (12800u)
 
 /// The spec in SI units (initialisers for fuzzy_ref_spec_t; host reference only).
-#define FUZZY_SPEC_E_CENTRES_M {-0.030183, -0.015092, 0.0, 0.015092, 0.030183}
-#define FUZZY_SPEC_EC_CENTRES_MPS {-0.30327, -0.15163, 0.0, 0.15163, 0.30327}
-#define FUZZY_SPEC_OUT_CENTRES_NSPM {100.0, 208.0, 228.0, 530.0, 1500.0}
-#define FUZZY_SPEC_RULE {{3, 0, 0, 2, 2}, {2, 1, 0, 1, 2}, {1, 1, 0, 0, 2}, {0, 1, 0, 0, 1}, {4, 2, 0, 0, 1}}
+#define FUZZY_SPEC_E_CENTRES_M {-0.030512, -0.015256, 0.0, 0.015256, 0.030512}
+#define FUZZY_SPEC_EC_CENTRES_MPS {-0.09114, -0.04557, 0.0, 0.04557, 0.09114}
+#define FUZZY_SPEC_OUT_CENTRES_NSPM {100.0, 216.0, 247.0, 505.0, 1500.0}
+#define FUZZY_SPEC_RULE {{2, 0, 2, 0, 3}, {0, 0, 0, 1, 0}, {2, 2, 1, 1, 3}, {0, 1, 0, 1, 1}, {3, 2, 0, 1, 2}}
 
 /// Area and moment (64-bit) are rounded to 32 bits by >> FUZZY_OUT_SHIFT before the one division.
 #define FUZZY_OUT_SHIFT 32u
 
 /// Table initialisers (fuzzy.c keeps its own static copies so the compiler can fold them).
-#define FUZZY_TABLE_E_INIT {{-30183, -15092, 0, 15092, 30183}, {142302u, 142293u, 142293u, 142302u}}
-#define FUZZY_TABLE_EC_INIT {{-30327, -15163, 0, 15163, 30327}, {141617u, 141627u, 141627u, 141617u}}
-#define FUZZY_TABLE_OUT_INIT {{1600u, 3328u, 3648u, 8480u, 24000u}, {20736u, 24576u, 61824u, 244224u, 186240u}, {0u, 42467328u, 126615552u, 1680261120u, 4171776000u}, {11943936, -11534336, 92983296, 870088704, -963481600}, {10368u, 1920u, 28992u, 93120u}, {8957952u, 3624960u, 129420288u, 1363276800u}}
-#define FUZZY_RULE_INIT {{3u, 0u, 0u, 2u, 2u}, {2u, 1u, 0u, 1u, 2u}, {1u, 1u, 0u, 0u, 2u}, {0u, 1u, 0u, 0u, 1u}, {4u, 2u, 0u, 0u, 1u}}
+#define FUZZY_TABLE_E_INIT {{-30512, -15256, 0, 15256, 30512}, {140763u, 140763u, 140763u, 140763u}}
+#define FUZZY_TABLE_EC_INIT {{-9114, -4557, 0, 4557, 9114}, {471249u, 471249u, 471249u, 471249u}}
+#define FUZZY_TABLE_OUT_INIT {{1600u, 3456u, 3952u, 8080u, 24000u}, {22272u, 28224u, 55488u, 240576u, 191040u}, {0u, 52383744u, 130507776u, 1558932480u, 4279296000u}, {13778944, -12794880, 67177472, 945624064, -1013785600}, {11136u, 2976u, 24768u, 95520u}, {10334208u, 6261504u, 109375488u, 1379308800u}}
+#define FUZZY_RULE_INIT {{2u, 0u, 2u, 0u, 3u}, {0u, 0u, 0u, 1u, 0u}, {2u, 2u, 1u, 1u, 3u}, {0u, 1u, 0u, 1u, 1u}, {3u, 2u, 0u, 1u, 2u}}
 
 #endif  /* SEAT_FUZZY_TABLES_H */
