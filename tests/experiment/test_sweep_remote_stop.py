@@ -6,7 +6,12 @@ process (psutil: an event, not a sleep), tools/sweep gets SIGTERM: it exits 143 
 bounded wait no ``roller_plant`` remains under the worker (before, it ran on for its 600 s); the queued run never
 starts a plant. A second sweep on the same cluster then runs again (the workers' stop is lifted). And a scheduler
 that no longer answers (SIGSTOP) does not hold the stop: exit 143 with the one line saying that the stop did not
-reach the workers."""
+reach the workers.
+
+Two sweeps on one cluster (one worker process, two threads): sweep A's plant and sweep B's first plant run, B's
+second run waits for a thread. SIGTERM of A exits 143 with its one line and kills A's plant only: B's plant runs on
+(the same process) and B's second run starts its plant in the thread A freed (a stop refuses its own sweep's
+runs only); SIGTERM of B then kills B's plants."""
 from __future__ import annotations
 
 import contextlib
@@ -154,3 +159,71 @@ def test_a_scheduler_that_does_not_answer_does_not_hold_the_stop(tmp_path):
             _kill_tree(p)
         _kill_plants(pids)
         log.close()
+
+
+@pytest.fixture
+def cluster2():
+    from distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=True, dashboard_address=None) as lc, \
+            Client(lc) as client:
+        (worker_pid,) = client.run(os.getpid).values()
+        yield lc.scheduler_address, worker_pid
+
+
+def _pids(path: Path) -> list:
+    return [int(x) for x in path.read_text().split()] if path.exists() else []
+
+
+def _sweep(d: Path, address: str, seeds: str):
+    """tools/sweep of the stand-in plant in `d` (its own pid file), runs of the seeds `seeds`, on `address`."""
+    d.mkdir()
+    plant, pids, spec = _stand_in(d)
+    spec.write_text(f'[fixed]\nseat = "sas"\nduration = 600\n[vary]\nseed = [{seeds}]\n')
+    argv = [str(SWEEP), str(spec), "-o", str(d / "out"), "--scheduler", address, "--plant", str(plant), "--no-progress"]
+    return subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True), pids
+
+
+def _alive(q: psutil.Process) -> bool:
+    """Whether `q` (this very process: its start time is checked, no reused pid) runs and is not a zombie."""
+    with contextlib.suppress(psutil.NoSuchProcess):
+        return q.is_running() and q.status() != psutil.STATUS_ZOMBIE
+    return False
+
+
+def _sigterm(proc, what: str) -> None:
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=WAIT_S)
+    assert proc.returncode == 128 + signal.SIGTERM, (what, proc.returncode, out, err)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("tools/sweep: stopped by SIGTERM: the plant runs killed"), err
+
+
+def test_a_stop_of_one_sweep_leaves_the_other_sweeps_plants_running(tmp_path, cluster2):
+    address, worker_pid = cluster2
+    sweeps = []
+    try:
+        a, a_pids = _sweep(tmp_path / "a", address, "1")
+        sweeps.append((a, a_pids))
+        _wait(lambda: _pids(a_pids) and any(q.pid in _pids(a_pids) for q in _plants(worker_pid)), "A's plant", a)
+        b, b_pids = _sweep(tmp_path / "b", address, "1, 2")
+        sweeps.append((b, b_pids))
+        _wait(lambda: _pids(b_pids) and any(q.pid in _pids(b_pids) for q in _plants(worker_pid)), "B's plant", b)
+        (a_plant,), (b_plant,) = [psutil.Process(x) for x in _pids(a_pids)], [psutil.Process(x) for x in _pids(b_pids)]
+
+        _sigterm(a, "sweep A")             # A's stop_children ran on the worker before A exits
+        _wait(lambda: not _alive(a_plant), "A's plant gone")
+        _wait(lambda: len(_pids(b_pids)) == 2, "B's second run's plant in the thread A freed", b)
+        assert b.poll() is None and _alive(b_plant), "B's plant was stopped"
+        assert len(_pids(a_pids)) == 1 and not (tmp_path / "a" / "out" / "runs.jsonl").read_text().strip()
+        b_plants = [psutil.Process(x) for x in _pids(b_pids)]
+
+        _sigterm(b, "sweep B")
+        _wait(lambda: not any(_alive(q) for q in b_plants), "B's plants gone")
+        assert not _plants(worker_pid) and not (tmp_path / "b" / "out" / "runs.jsonl").read_text().strip()
+    finally:
+        for proc, pids in sweeps:
+            if proc.poll() is None:
+                proc.kill()
+                proc.communicate()
+            _kill_plants(pids)

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from seat_toolkit.experiment import paths
 from seat_toolkit.experiment.spec import PARAMS, Run, format_value
+from seat_toolkit.sil import procs as sil_procs   # light: the standard library only
 
 #: exit codes of roller_plant (plant contract)
 EXIT_TEXT = {2: "bad input", 3: "divergence"}
@@ -35,34 +36,36 @@ class Stopped(Exception):
     """The run was not finished: :func:`stop_children` stopped its plant (the sweep got a signal)."""
 
 
-#: the plant processes running now (each the leader of its own process group) and the stop flag; both
-#: changed only under the lock, so that no plant starts after :func:`stop_children`
-_LIVE: set = set()
+#: the plant processes running now (each the leader of its own process group; the value: its run's stop token)
+#: and the stops; both changed only under the lock, so that no plant starts after :func:`stop_children`
+_LIVE: dict = {}
 _LIVE_LOCK = threading.Lock()
-_STOPPING = threading.Event()
+_FLAGS = sil_procs.StopFlags()
 
 
-def stop_children() -> int:
-    """Kill the process group of every running plant and of every SIL child (ECU, plant, recorder: the
-    registry of :func:`seat_toolkit.sil.procs.stop_registered`) with SIGKILL, and start no new one; the runs
-    raise :class:`Stopped`. Returns the number of plants and SIL children killed."""
-    from seat_toolkit.sil import procs as sil_procs   # light (no third-party import); imported here, not at a run
-
+def stop_children(token: str | None = None) -> int:
+    """Kill the process group of every running plant of the stop token `token` (a sweep batch's:
+    :func:`execute`'s ``stop_token``) and of every SIL child of it (ECU, plant, recorder: the registry of
+    :func:`seat_toolkit.sil.procs.stop_registered`) with SIGKILL, and start no new one of `token`; the runs
+    raise :class:`Stopped`. With `token` None: every plant and SIL child of this process, and no new one at all
+    (the stop of a process that runs one sweep). The runs of other tokens (another sweep on the same Dask
+    worker) go on. Returns the number of plants and SIL children killed."""
     with _LIVE_LOCK:                # under the lock: no pid of the set is reaped (and reused) meanwhile
-        _STOPPING.set()
-        for proc in _LIVE:
+        _FLAGS.stop(token)
+        hit = [proc for proc, t in _LIVE.items() if _FLAGS.reaches(token, t)]
+        for proc in hit:
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(proc.pid, signal.SIGKILL)
-        killed = len(_LIVE)
-    return killed + sil_procs.stop_registered()
+    return len(hit) + sil_procs.stop_registered(token)
 
 
-def allow_runs() -> None:
-    """Undo :func:`stop_children` (the start of a batch): plants and SIL children start again."""
-    from seat_toolkit.sil import procs as sil_procs
-
-    _STOPPING.clear()
-    sil_procs.allow_starts()
+def allow_runs(token: str | None = None) -> None:
+    """Undo :func:`stop_children` of `token` (None: the stop of every run; a batch's token stays stopped, and is
+    forgotten after :attr:`seat_toolkit.sil.procs.StopFlags.MAX_TOKENS` newer ones): plants and SIL children of
+    it start again."""
+    with _LIVE_LOCK:
+        _FLAGS.allow(token)
+    sil_procs.allow_starts(token)
 
 
 def plant_command(run: Run, plant: str, out_csv: str) -> list:
@@ -118,19 +121,20 @@ def _tail(text: str, n: int = 6) -> str:
     return " | ".join(lines[-n:])[-800:]
 
 
-def _run(cmd: list, out_f, err_f, timeout_s: float) -> int:
+def _run(cmd: list, out_f, err_f, timeout_s: float, token: str | None = None) -> int:
     """Run `cmd` (stdin from /dev/null, stdout and stderr into the files `out_f`, `err_f`) and return its exit
     status as ``subprocess`` gives it; kill it and raise ``subprocess.TimeoutExpired`` after `timeout_s`
     seconds.  The wait is one ``poll`` of a pidfd (woken by the exit), not ``Popen.wait``'s sleep loop.
-    The child leads its own process group, killed on any exception; after :func:`stop_children` this raises
-    :class:`Stopped` instead of starting or reporting a killed child."""
+    The child leads its own process group, killed on any exception, registered under the stop token `token`;
+    after :func:`stop_children` of `token` (or of every run) this raises :class:`Stopped` instead of starting or
+    reporting a killed child."""
     with _LIVE_LOCK:
-        if _STOPPING.is_set():
+        if _FLAGS.stopped(token):
             raise Stopped("the sweep is stopping")
         # its own process group: a terminal's Ctrl-C reaches this process only, which then kills the group
         proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=out_f, stderr=err_f,  # inherited environment
                                 process_group=0)
-        _LIVE.add(proc)
+        _LIVE[proc] = token
     try:
         rc = _wait(proc, cmd, timeout_s)
     except BaseException:
@@ -140,8 +144,9 @@ def _run(cmd: list, out_f, err_f, timeout_s: float) -> int:
         raise
     finally:
         with _LIVE_LOCK:
-            _LIVE.discard(proc)
-    if rc < 0 and _STOPPING.is_set():
+            _LIVE.pop(proc, None)
+            stopped = _FLAGS.stopped(token)
+    if rc < 0 and stopped:
         raise Stopped(f"plant stopped by signal {-rc}")
     return rc
 
@@ -160,7 +165,7 @@ def _wait(proc, cmd: list, timeout_s: float) -> int:
     finally:
         os.close(fd)
     with _LIVE_LOCK:                    # out of stop_children's reach before its pid is freed
-        _LIVE.discard(proc)
+        _LIVE.pop(proc, None)
     return proc.wait()
 
 
@@ -196,14 +201,14 @@ def _text(f) -> str:
     return _bytes(f).decode(locale.getpreferredencoding(False)).replace("\r\n", "\n").replace("\r", "\n")
 
 
-def _run_plant(cmd: list, work: Path, record: Path, keep: bool, timeout_s: float) -> tuple:
-    """Run the plant command ``cmd``: (exit status, its stderr + stdout when a row or run.log needs it).
-    With ``keep`` the command and its output go to ``work/run.log``."""
+def _run_plant(cmd: list, work: Path, record: Path, keep: bool, timeout_s: float, token: str | None = None) -> tuple:
+    """Run the plant command ``cmd`` (under the stop token `token`): (exit status, its stderr + stdout when a row
+    or run.log needs it). With ``keep`` the command and its output go to ``work/run.log``."""
     # the child's output goes to two unnamed in-memory files, read only when a row or run.log needs it: no
     # pipes for this thread to poll while the plant runs, nothing decoded for a quiet successful run
     with _scratch_file(work) as out_f, _scratch_file(work) as err_f:
         try:
-            rc = _run(cmd, out_f, err_f, timeout_s)
+            rc = _run(cmd, out_f, err_f, timeout_s, token)
             err = ""
             if rc != 0 or keep or not record.exists():
                 out, err_text = _text(out_f), _text(err_f)
@@ -217,15 +222,16 @@ def _run_plant(cmd: list, work: Path, record: Path, keep: bool, timeout_s: float
     return rc, err
 
 
-def _run_sil(args: list, work: Path) -> tuple:
-    """The SIL run of ``args`` in this process (:func:`seat_toolkit.sil.cli.run`, quiet): (exit status, its
-    one-line result; a refused argument is one line on this process's stderr)."""
+def _run_sil(args: list, work: Path, token: str | None = None) -> tuple:
+    """The SIL run of ``args`` in this process (:func:`seat_toolkit.sil.cli.run`, quiet), its children registered
+    under the stop token `token`: (exit status, its one-line result; a refused argument is one line on this
+    process's stderr)."""
     from seat_toolkit.sil import cli as sil_cli
-    from seat_toolkit.sil.procs import Stopped as SilStopped
 
     try:
-        rc = sil_cli.run(args, quiet=True)
-    except SilStopped as e:                 # stop_children killed its ECU / plant: no row, as for a plant
+        with sil_procs.stop_token(token):
+            rc = sil_cli.run(args, quiet=True)
+    except sil_procs.Stopped as e:                 # stop_children killed its ECU / plant: no row, as for a plant
         raise Stopped(str(e)) from None
     result = work / "result.txt"
     return rc, (result.read_text() if result.exists() else "the SIL run wrote no result (see stderr)")
@@ -267,7 +273,7 @@ def _work_folder(run_id: str, keep_dir: str | None) -> Path:
 
 
 def execute(run: Run, run_id: str, plant: str | None = None, keep_dir: str | None = None, skip_s: float = 0.0,
-            timeout_s: float | None = None, analyse=None) -> dict:
+            timeout_s: float | None = None, analyse=None, stop_token: str | None = None) -> dict:
     """Run the simulation of ``run`` and return its result row (params, status, error, metrics).
 
     Parameters
@@ -290,6 +296,9 @@ def execute(run: Run, run_id: str, plant: str | None = None, keep_dir: str | Non
         ``analyse(record_path) -> dict`` of the row's figures instead of
         :func:`seat_toolkit.analysis.metrics.metrics_from_csv` (picklable for Dask: a module-level function
         or a ``functools.partial`` of one).
+    stop_token : str, optional
+        The run's batch (:func:`seat_toolkit.experiment.sweep.run_batch`'s token): its plant and SIL children
+        are registered under it, and :func:`stop_children` of it (or of None) stops them.
     """
     plant = str(plant or paths.plant_path())
     p = run.p
@@ -304,10 +313,11 @@ def execute(run: Run, run_id: str, plant: str | None = None, keep_dir: str | Non
         t0 = time.perf_counter()
         if transport == "plant":
             csv = work / (KEPT_NAME if keep_dir else RECORD_NAME)
-            rc, err = _run_plant(plant_command(run, plant, str(csv)), work, csv, bool(keep_dir), timeout_s)
+            rc, err = _run_plant(plant_command(run, plant, str(csv)), work, csv, bool(keep_dir), timeout_s,
+                                 stop_token)
         else:
             csv = work / "plant.csv"  # the SIL run writes DIR/plant.csv
-            rc, err = _run_sil(sil_args(run, str(work), plant, timeout_s), work)
+            rc, err = _run_sil(sil_args(run, str(work), plant, timeout_s), work, stop_token)
         row["wall_s"] = round(time.perf_counter() - t0, 3)
         row["exit_code"] = rc
         return _finish_row(row, rc, err, csv, work, keep_dir, skip_s, analyse, transport)

@@ -35,6 +35,7 @@ import signal
 import stat
 import sys
 import threading
+import uuid
 from pathlib import Path
 
 from seat_toolkit import files
@@ -310,7 +311,9 @@ def run_batch(client, items, journal: Path, plant: str, keep_dir: str | None = N
     :class:`Interrupted`, ``KeyboardInterrupt``) the plants of a :class:`LocalPool` are killed
     (:func:`seat_toolkit.experiment.runner.stop_children`) and the runs that finished are journalled; on a Dask
     client an :class:`Interrupted` has every worker kill its plants (:func:`stop_remote`; why it did not reach
-    them, if so, in the exception's ``remote``); the exception goes on. ``analyse``: the figures of each run's
+    them, if so, in the exception's ``remote``); the exception goes on. The stop reaches this batch's runs only:
+    each task carries the batch's stop token (``runner.execute(..., stop_token=)``), and the stop is that
+    token's, so that another sweep on the same workers (or in this process) runs on. ``analyse``: the figures of each run's
     record instead of the sweep's metrics (:func:`seat_toolkit.experiment.runner.execute`), one callable for
     every run or a dict ``{id: callable}`` (the seat bench's runs differ in what they measure). Returns
     ``{id: row}`` for all items.
@@ -331,8 +334,9 @@ def run_batch(client, items, journal: Path, plant: str, keep_dir: str | None = N
     else:
         from dask.distributed import as_completed
 
-    runner.allow_runs()
-    if not isinstance(client, LocalPool):       # workers a stopped batch left stopping start plants again
+    token = uuid.uuid4().hex                    # this batch's stop token: a stop reaches its runs only
+    runner.allow_runs()                         # a stop of every run of this process (token None) is lifted
+    if not isinstance(client, LocalPool):       # workers a stop of every run left stopping start plants again
         client.run(runner.allow_runs, on_error="ignore")   # a worker that fails here fails its runs too
     cut_torn_tail(journal)
     futs, logged = {}, set()
@@ -340,19 +344,22 @@ def run_batch(client, items, journal: Path, plant: str, keep_dir: str | None = N
         try:
             for r, i in todo:
                 fn = analyse.get(i) if isinstance(analyse, dict) else analyse
-                f = client.submit(runner.execute, r, i, plant, keep_dir, skip_s, None, fn, key=f"run-{i}", pure=False)
+                f = client.submit(runner.execute, r, i, plant, keep_dir, skip_s, None, fn, token, key=f"run-{i}",
+                                  pure=False)
                 futs[f] = (r, i)
             prefetch_imports(metrics=isinstance(client, LocalPool))
             for f in as_completed(list(futs)):
                 _record(f, futs[f], results, logged, jf, bar, desc)
         except BaseException as e:
             if isinstance(client, LocalPool):
-                _stop_local(futs, results, logged, jf, bar, desc)
+                _stop_local(futs, results, logged, jf, bar, desc, token)
             elif isinstance(e, Interrupted):
-                e.remote = stop_remote(client)
+                e.remote = stop_remote(client, token)
             raise
         finally:
             os.fsync(jf.fileno())
+            if isinstance(client, LocalPool):   # every task has ended: the token's stop is forgotten
+                runner.allow_runs(token)
     retried = [] if isinstance(client, LocalPool) else retried_runs(client, {f.key: r for f, (r, _) in futs.items()})
     if retried:
         print(f"{desc}: retried after a lost worker: " + "; ".join(r.label() for r in retried), file=sys.stderr)
@@ -379,12 +386,13 @@ def _record(f, run_id: tuple, results: dict, logged: set, jf, bar, desc: str) ->
             bar.write(f"{desc}: run {r.label()} failed: {str(row.get('error', ''))[:300]}", file=sys.stderr)
 
 
-def _stop_local(futs: dict, results: dict, logged: set, jf, bar, desc: str) -> None:
-    """After a stop: kill the running plants, drop the queued runs, wait for the running tasks (each removes its
-    temporary folder) and journal those that finished."""
+def _stop_local(futs: dict, results: dict, logged: set, jf, bar, desc: str, token: str | None = None) -> None:
+    """After a stop: kill the running plants of the batch's stop token `token` (None: every plant of this
+    process), drop the queued runs, wait for the running tasks (each removes its temporary folder) and journal
+    those that finished."""
     from concurrent.futures import wait
 
-    runner.stop_children()
+    runner.stop_children(token)
     for f in futs:
         f.cancel()
     wait(list(futs))
@@ -393,13 +401,14 @@ def _stop_local(futs: dict, results: dict, logged: set, jf, bar, desc: str) -> N
             _record(f, run_id, results, logged, jf, bar, desc)
 
 
-def stop_remote(client) -> str | None:
-    """After a stop: every worker of the Dask ``client``'s scheduler kills its plants and starts no new one
+def stop_remote(client, token: str | None = None) -> str | None:
+    """After a stop: every worker of the Dask ``client``'s scheduler kills the plants of the batch's stop token
+    `token` (None: all its plants) and starts no new one of it
     (:func:`seat_toolkit.experiment.runner.stop_children` on each, ``Client.run``), within
     :data:`REMOTE_STOP_TIMEOUT_S`; the queued runs go when the client closes. Returns None, or why the stop did
     not reach the workers (one phrase)."""
     try:
-        answers = client.run(runner.stop_children, on_error="return", callback_timeout=REMOTE_STOP_TIMEOUT_S)
+        answers = client.run(runner.stop_children, token, on_error="return", callback_timeout=REMOTE_STOP_TIMEOUT_S)
     except Exception as e:  # noqa: BLE001 - a dead or slow scheduler: say so, the local stop goes on
         return f"the scheduler did not answer within {REMOTE_STOP_TIMEOUT_S:g} s, {type(e).__name__}"
     failed = sorted(w for w, a in answers.items() if isinstance(a, BaseException))

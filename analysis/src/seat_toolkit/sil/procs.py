@@ -1,12 +1,16 @@
 """The SIL runner's child processes and host set-up: every child in its own process group, killed on any exit
 path; LCM multicast on loopback; a free LCM port; the build tree of the binaries.
 
-Every child is also in a process-wide registry: :func:`stop_registered` (called by
-:func:`seat_toolkit.experiment.runner.stop_children`, a sweep's stop) kills all of them from any thread (every
-process group of each child's session, SIGKILL) and refuses new ones until :func:`allow_starts`; the run whose
-child it killed raises :class:`Stopped` (:func:`seat_toolkit.sil.cli.run`). A child
+Every child is also in a process-wide registry, under the stop token of the thread that started it
+(:func:`stop_token`: the sweep batch's, set by :mod:`seat_toolkit.experiment.runner` around a SIL run):
+:func:`stop_registered` (called by :func:`seat_toolkit.experiment.runner.stop_children`, a sweep's stop) kills
+those of one token, or all of them, from any thread (every process group of each child's session, SIGKILL) and
+refuses new ones of that token (or every new one) until :func:`allow_starts`; the run whose child it killed
+raises :class:`Stopped` (:func:`seat_toolkit.sil.cli.run`). A child
 leaves the registry before its pid is freed (:func:`wait`, :func:`poll` see its exit without reaping it, then
 reap), so that a stop never signals a reused pid."""
+import collections
+import contextlib
 import ctypes
 import os
 import select
@@ -31,11 +35,62 @@ _ports_given = set()  # LCM ports handed out by free_lcm_port in this process
 #: so that no child starts after :func:`stop_registered` and none of its pids is freed while it signals
 _LIVE: set = set()
 _LIVE_LOCK = threading.Lock()
-_STOPPING = threading.Event()
 
 
 class Stopped(Exception):
     """The SIL run was not finished: :func:`stop_registered` killed one of its children or refused to start one."""
+
+
+class StopFlags:
+    """Which starts a stop refuses: every start (a stop without a token) or those of the stopped tokens (a batch's
+    stop). The stopped tokens are bounded (the oldest of more than :attr:`MAX_TOKENS` forgotten: its batch is long
+    over), so that a long-lived Dask worker keeps no growing state. Not locked itself: its owner's lock guards it."""
+
+    #: the stopped tokens remembered at most (32-character hex tokens: a few tens of kB)
+    MAX_TOKENS = 1024
+
+    def __init__(self):
+        self.all = False
+        self.tokens = collections.OrderedDict()
+
+    def stop(self, token=None) -> None:
+        """Refuse the starts of `token` (None: every start)."""
+        if token is None:
+            self.all = True
+            return
+        self.tokens[token] = None
+        self.tokens.move_to_end(token)
+        while len(self.tokens) > self.MAX_TOKENS:
+            self.tokens.popitem(last=False)
+
+    def allow(self, token=None) -> None:
+        """Lift the stop of `token` (None: the stop of every start; a stopped token stays stopped)."""
+        if token is None:
+            self.all = False
+        else:
+            self.tokens.pop(token, None)
+
+    def stopped(self, token=None) -> bool:
+        """Whether a start of `token` is refused."""
+        return self.all or (token is not None and token in self.tokens)
+
+    def reaches(self, stop_token, token) -> bool:
+        """Whether a stop of `stop_token` (None: every child) reaches a child of `token`."""
+        return stop_token is None or stop_token == token
+
+
+_FLAGS = StopFlags()
+
+
+@contextlib.contextmanager
+def stop_token(token):
+    """Within the block, the children this thread starts are registered under `token` (a sweep batch's, or None)."""
+    before = getattr(_local, "token", None)
+    _local.token = token
+    try:
+        yield
+    finally:
+        _local.token = before
 
 
 def _children() -> list:
@@ -64,14 +119,17 @@ def _pdeathsig():
 
 def start(cmd, **kw):
     """Start a child in a new session (own process group) and remember it (as this thread's and in the
-    registry); after :func:`stop_registered` (until :func:`allow_starts`) raise :class:`Stopped` instead."""
+    registry, under this thread's :func:`stop_token`); after a :func:`stop_registered` of that token or of every
+    child (until :func:`allow_starts`) raise :class:`Stopped` instead."""
+    token = getattr(_local, "token", None)
     with _LIVE_LOCK:
-        if _STOPPING.is_set():
+        if _FLAGS.stopped(token):
             for key in ("stdout", "stderr"):     # the caller's log files, opened for this child
                 if hasattr(kw.get(key), "close"):
                     kw[key].close()
             raise Stopped(f"not started after a stop: {os.path.basename(str(cmd[0]))}")
         p = subprocess.Popen(cmd, start_new_session=True, preexec_fn=_pdeathsig, **kw)
+        p.seat_token = token
         _LIVE.add(p)
     _children().append(p)
     return p
@@ -97,25 +155,28 @@ def _session_groups(sids: set) -> set:
     return groups
 
 
-def stop_registered() -> int:
-    """Kill every process group of the session of every registered child of every thread (SIGKILL: each child
-    leads its own session) and start no new one until :func:`allow_starts`; the runs they belong to raise
-    :class:`Stopped`. Returns the number of registered children killed."""
+def stop_registered(token=None) -> int:
+    """Kill every process group of the session of every registered child of `token` (None: of every child), of
+    every thread (SIGKILL: each child leads its own session), and start no new one of `token` (None: none at
+    all) until :func:`allow_starts`; the runs they belong to raise :class:`Stopped`. Returns the number of
+    registered children killed."""
     with _LIVE_LOCK:              # under the lock: no pid of the set is reaped (and reused) meanwhile
-        _STOPPING.set()
-        for p in _LIVE:
+        _FLAGS.stop(token)
+        hit = [p for p in _LIVE if _FLAGS.reaches(token, p.seat_token)]
+        for p in hit:
             p.seat_stopped = True
-        for group in _session_groups({p.pid for p in _LIVE}) if _LIVE else ():
+        for group in _session_groups({p.pid for p in hit}) if hit else ():
             try:
                 os.killpg(group, signal.SIGKILL)
             except ProcessLookupError:
                 pass
-        return len(_LIVE)
+        return len(hit)
 
 
-def allow_starts() -> None:
-    """Undo :func:`stop_registered` (the start of a batch)."""
-    _STOPPING.clear()
+def allow_starts(token=None) -> None:
+    """Undo :func:`stop_registered` of `token` (None: the stop of every child; see :class:`StopFlags`)."""
+    with _LIVE_LOCK:
+        _FLAGS.allow(token)
 
 
 def stopped_here() -> bool:
