@@ -73,14 +73,25 @@ def _wait(cond, what: str, proc=None) -> None:
         time.sleep(0.05)
 
 
-@pytest.fixture
-def cluster():
+@contextlib.contextmanager
+def _local_cluster(tmp_path, threads: int):
+    """A LocalCluster of one worker process whose scratch (the scheduler's and the worker's) is under tmp_path."""
+    import dask
     from distributed import Client, LocalCluster
 
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as lc, \
-            Client(lc) as client:
+    scratch = tmp_path / "dask-scratch"
+    scratch.mkdir()
+    with dask.config.set({"temporary-directory": str(scratch)}), \
+            LocalCluster(n_workers=1, threads_per_worker=threads, processes=True, dashboard_address=None,
+                         local_directory=str(scratch)) as lc, Client(lc) as client:
         (worker_pid,) = client.run(os.getpid).values()
         yield lc.scheduler_address, worker_pid
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    with _local_cluster(tmp_path, 1) as c:
+        yield c
 
 
 def test_sigterm_stops_the_plants_on_the_workers(tmp_path, cluster):
@@ -127,14 +138,19 @@ def _kill_tree(proc) -> None:
 def test_a_scheduler_that_does_not_answer_does_not_hold_the_stop(tmp_path):
     plant, pids, spec = _stand_in(tmp_path)
     sfile, log = tmp_path / "scheduler.json", open(tmp_path / "dask.log", "w")
+    scratch = tmp_path / "dask-scratch"          # the scheduler's and the worker's, not the machine's TMPDIR
+    scratch.mkdir()
+    env = dict(os.environ, TMPDIR=str(scratch), DASK_TEMPORARY_DIRECTORY=str(scratch))
     procs = [subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                               "--scheduler-file", str(sfile)], stdout=log, stderr=log, start_new_session=True)]
+                               "--scheduler-file", str(sfile)], stdout=log, stderr=log, start_new_session=True,
+                              env=env)]
     sweep = None
     try:
         _wait(lambda: sfile.exists() and json.loads(sfile.read_text() or "{}").get("address"), "the scheduler file")
         address = json.loads(sfile.read_text())["address"]
-        procs.append(subprocess.Popen([DASK, "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard"],
-                                      stdout=log, stderr=log, start_new_session=True))
+        procs.append(subprocess.Popen([DASK, "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
+                                       "--local-directory", str(scratch)],
+                                      stdout=log, stderr=log, start_new_session=True, env=env))
         sweep = subprocess.Popen([str(SWEEP), str(spec), "-o", str(tmp_path / "out"), "--scheduler", address,
                                   "--plant", str(plant), "--no-progress"],
                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -162,13 +178,9 @@ def test_a_scheduler_that_does_not_answer_does_not_hold_the_stop(tmp_path):
 
 
 @pytest.fixture
-def cluster2():
-    from distributed import Client, LocalCluster
-
-    with LocalCluster(n_workers=1, threads_per_worker=2, processes=True, dashboard_address=None) as lc, \
-            Client(lc) as client:
-        (worker_pid,) = client.run(os.getpid).values()
-        yield lc.scheduler_address, worker_pid
+def cluster2(tmp_path):
+    with _local_cluster(tmp_path, 2) as c:
+        yield c
 
 
 def _pids(path: Path) -> list:
