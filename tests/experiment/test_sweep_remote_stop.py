@@ -102,13 +102,9 @@ def test_sigterm_stops_the_plants_on_the_workers(tmp_path, cluster):
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         _wait(lambda: _plants(worker_pid), "the first run's plant under the worker", proc)
-        proc.send_signal(signal.SIGTERM)
-        out, err = proc.communicate(timeout=WAIT_S)
-        assert proc.returncode == 128 + signal.SIGTERM, (proc.returncode, out, err)
-        lines = err.strip().splitlines()
-        assert len(lines) == 1 and "Traceback" not in err, err
-        assert lines[0].startswith("tools/sweep: stopped by SIGTERM: the plant runs killed, the finished runs "
-                                   "journalled in "), lines[0]
+        line = _sigterm(proc)
+        assert line.startswith("tools/sweep: stopped by SIGTERM: the plant runs killed, the finished runs "
+                               "journalled in "), line
         _wait(lambda: not _plants(worker_pid), "no roller_plant left under the worker")
         assert len(pids.read_text().split()) == 1, "the queued run started a plant after the stop"
         assert not (tmp_path / "out" / "runs.jsonl").read_text().strip(), "a killed run journalled"
@@ -156,15 +152,11 @@ def test_a_scheduler_that_does_not_answer_does_not_hold_the_stop(tmp_path):
                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         _wait(lambda: _plants(procs[1].pid), "the first run's plant under the worker", sweep)
         os.kill(procs[0].pid, signal.SIGSTOP)
-        sweep.send_signal(signal.SIGTERM)
-        out, err = sweep.communicate(timeout=WAIT_S)
-        assert sweep.returncode == 128 + signal.SIGTERM, (sweep.returncode, out, err)
-        lines = err.strip().splitlines()
-        assert len(lines) == 1 and "Traceback" not in err, err
-        assert lines[0].startswith("tools/sweep: stopped by SIGTERM: the stop did not reach every worker (the "
-                                   "scheduler did not answer within 5 s, "), lines[0]
-        assert lines[0].endswith("their plants may run on), the finished runs journalled in "
-                                 f"{tmp_path / 'out' / 'runs.jsonl'} (the same command resumes)"), lines[0]
+        line = _sigterm(sweep)
+        assert line.startswith("tools/sweep: stopped by SIGTERM: the stop did not reach every worker (the "
+                               "scheduler did not answer within 5 s, "), line
+        assert line.endswith("their plants may run on), the finished runs journalled in "
+                             f"{tmp_path / 'out' / 'runs.jsonl'} (the same command resumes)"), line
     finally:
         if sweep is not None and sweep.poll() is None:
             sweep.kill()
@@ -203,12 +195,14 @@ def _alive(q: psutil.Process) -> bool:
     return False
 
 
-def _sigterm(proc, what: str) -> None:
+def _sigterm(proc, what: str = "the sweep") -> str:
+    """SIGTERM to the sweep `proc`: it exits 143 with one line on stderr (no traceback), returned."""
     proc.send_signal(signal.SIGTERM)
     out, err = proc.communicate(timeout=WAIT_S)
     assert proc.returncode == 128 + signal.SIGTERM, (what, proc.returncode, out, err)
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("tools/sweep: stopped by SIGTERM: the plant runs killed"), err
+    assert len(lines) == 1 and "Traceback" not in err, (what, err)
+    return lines[0]
 
 
 def test_a_stop_of_one_sweep_leaves_the_other_sweeps_plants_running(tmp_path, cluster2):
@@ -223,14 +217,15 @@ def test_a_stop_of_one_sweep_leaves_the_other_sweeps_plants_running(tmp_path, cl
         _wait(lambda: _pids(b_pids) and any(q.pid in _pids(b_pids) for q in _plants(worker_pid)), "B's plant", b)
         (a_plant,), (b_plant,) = [psutil.Process(x) for x in _pids(a_pids)], [psutil.Process(x) for x in _pids(b_pids)]
 
-        _sigterm(a, "sweep A")             # A's stop_children ran on the worker before A exits
+        killed = "tools/sweep: stopped by SIGTERM: the plant runs killed"
+        assert _sigterm(a, "sweep A").startswith(killed)   # A's stop_children ran on the worker before A exits
         _wait(lambda: not _alive(a_plant), "A's plant gone")
         _wait(lambda: len(_pids(b_pids)) == 2, "B's second run's plant in the thread A freed", b)
         assert b.poll() is None and _alive(b_plant), "B's plant was stopped"
         assert len(_pids(a_pids)) == 1 and not (tmp_path / "a" / "out" / "runs.jsonl").read_text().strip()
         b_plants = [psutil.Process(x) for x in _pids(b_pids)]
 
-        _sigterm(b, "sweep B")
+        assert _sigterm(b, "sweep B").startswith(killed)
         _wait(lambda: not any(_alive(q) for q in b_plants), "B's plants gone")
         assert not _plants(worker_pid) and not (tmp_path / "b" / "out" / "runs.jsonl").read_text().strip()
     finally:
