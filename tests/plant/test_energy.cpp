@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstdio>
 
 #include "conservative.h"
 #include "make_params.h"
@@ -36,8 +37,19 @@ double worst_energy_drift(const char *integrator, Seat seat) {
 }
 }  // namespace
 
+namespace {
+// The measured drift, printed for RESULTS.md 3.4 (`ctest --preset dev -R Energy -V | grep "energy drift"`).
+void print_drift(const char *integrator, Seat seat, double drift) {
+  std::printf("energy drift over 10 s, %s, %s: %.3g of the oscillation energy\n", integrator, seat_name(seat), drift);
+}
+}  // namespace
+
 TEST(Energy, ConservedWithoutDampingOver10s) {  // the reference RK4, h = 2e-4 s
-  for (Seat seat : {Seat::PS, Seat::PS_QZSS}) EXPECT_LT(worst_energy_drift("rk4", seat), 1e-6) << seat_name(seat);
+  for (Seat seat : {Seat::PS, Seat::PS_QZSS}) {
+    const double d = worst_energy_drift("rk4", seat);
+    print_drift("rk4", seat, d);
+    EXPECT_LT(d, 1e-6) << seat_name(seat);
+  }
 }
 
 namespace {
@@ -59,6 +71,7 @@ void expect_within_rk_dissipation(const char *integrator, int order, double at_l
   const double bound = 1e4 * rk_energy_loss_per_step(order, 2.0 * M_PI * 17.57 * 1e-3);
   for (Seat seat : {Seat::PS, Seat::PS_QZSS}) {
     const double d = worst_energy_drift(integrator, seat);
+    print_drift(integrator, seat, d);
     EXPECT_LT(d, bound) << integrator << " " << seat_name(seat);
     EXPECT_GT(d, at_least) << integrator << " " << seat_name(seat) << ": the test would not see a dissipative step";
   }
