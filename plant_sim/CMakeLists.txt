@@ -64,8 +64,14 @@ int main() {
 unset(CMAKE_REQUIRED_FLAGS)
 option(SEAT_PLANT_AVX2 "Release plant with AVX2 vectors (no FMA); default: when the build host runs AVX2"
        ${SEAT_HOST_RUNS_AVX2})
+option(SEAT_PLANT_USE_LTO "Release plant with link-time optimisation, where the toolchain supports it (OFF: the
+       measurements of RESULTS.md 3.1 without it)" ON)
 include(CheckIPOSupported)
-check_ipo_supported(RESULT SEAT_PLANT_LTO LANGUAGES C CXX)
+if(SEAT_PLANT_USE_LTO)
+  check_ipo_supported(RESULT SEAT_PLANT_LTO LANGUAGES C CXX)
+else()
+  set(SEAT_PLANT_LTO OFF)
+endif()
 set(_plant_avx2 $<AND:$<CONFIG:Release>,$<BOOL:${SEAT_PLANT_AVX2}>>)
 set(_plant_lto $<AND:$<CONFIG:Release>,$<BOOL:${SEAT_PLANT_LTO}>>)
 target_compile_options(plant_core PRIVATE $<${_plant_avx2}:-mavx2 -mno-fma>)
